@@ -1,0 +1,250 @@
+//! The rapier2d world of the robot and its cart (section 2): seven robot links, one arm link,
+//! the cart's frame and two wheels, the ground.
+//!
+//! Each body's frame sits on its proximal joint axis, rotated by the link's absolute angle
+//! (torso pointing up, legs and arm hanging down at zero), so a body's rotation is the link
+//! angle of `biped_robot::kinematics`. Links carry explicit mass properties; only the feet and
+//! wheels have colliders that touch anything (the ground), so the legs never catch on each
+//! other and the only contact between robot and cart is through the hand joint, as in the
+//! paper. All joints are rapier impulse joints; RAPIER-NOTES.md measured these, with the
+//! motor torques computed in our own code, as both the fastest and the most stable choice for
+//! this robot (multibodies were 3-5 times slower; rapier's own position motors let the feet
+//! creep).
+//!
+//! The one arm link in the plane stands for the paper's two arms, which move together in the
+//! sagittal plane; its mass is both arms'. When `imperfections.handle_stiffness_n_per_m` is
+//! set, the handle is a separate small body held to the cart frame by a stiff spring in x and
+//! y: the thin aluminium bars the paper says "bend easily".
+
+use biped_robot::kinematics::FootPose;
+use biped_robot::params::RobotParams;
+use biped_robot::sim_params::SimParams;
+use biped_robot::{joint_index, JointKind, Leg, LEG_JOINTS};
+use rapier2d::prelude::*;
+
+/// Sole thickness of the foot box: the box reaches up from the sole this far.
+const FOOT_THICKNESS_M: f64 = 0.02;
+/// Mass of the handle body when the cart's bars are compliant.
+const HANDLE_MASS_KG: f64 = 0.1;
+/// The robot starts this far above the ground so its first contact is a gentle settle,
+/// not an overlap the solver must push out.
+pub const START_GAP_M: f64 = 0.0005;
+
+/// Body handles of one leg.
+#[derive(Debug, Clone, Copy)]
+pub struct LegBodies {
+    pub thigh: RigidBodyHandle,
+    pub shank: RigidBodyHandle,
+    pub foot: RigidBodyHandle,
+    pub foot_collider: ColliderHandle,
+}
+
+/// Handles into the world, and the geometry actually built (left leg possibly scaled).
+#[derive(Debug, Clone)]
+pub struct Model {
+    pub ground_collider: ColliderHandle,
+    pub torso: RigidBodyHandle,
+    pub legs: [LegBodies; 2],
+    pub arm: RigidBodyHandle,
+    /// The body the hand joint holds: the cart frame, or the sprung handle.
+    pub handle: RigidBodyHandle,
+    pub cart: RigidBodyHandle,
+    pub wheels: [RigidBodyHandle; 2],
+    pub hand_joint: ImpulseJointHandle,
+    /// Parent and child body of each leg joint, in joint order.
+    pub joint_bodies: [(RigidBodyHandle, RigidBodyHandle); LEG_JOINTS],
+    /// Per leg: thigh, shank lengths as built.
+    pub leg_lengths_m: [(f64, f64); 2],
+}
+
+/// The standing pose to build: the torso's tilt from vertical (legs vertical beneath it).
+#[derive(Debug, Clone, Copy)]
+pub struct StandingPose {
+    pub torso_rad: f64,
+}
+
+fn v(x: f64, y: f64) -> Vector {
+    Vector::new(x as f32, y as f32)
+}
+
+fn body(world: &mut PhysicsWorld, x: f64, y: f64, angle: f64, com: (f64, f64), mass: f64, inertia: f64) -> RigidBodyHandle {
+    let rb = RigidBodyBuilder::dynamic()
+        .translation(v(x, y))
+        .rotation(angle as f32)
+        .can_sleep(false)
+        .additional_mass_properties(MassProperties::new(v(com.0, com.1), mass as f32, inertia as f32));
+    world.insert_body(rb)
+}
+
+fn revolute(world: &mut PhysicsWorld, parent: RigidBodyHandle, child: RigidBodyHandle, anchor_in_parent: (f64, f64), limits: Option<[f64; 2]>) -> ImpulseJointHandle {
+    let mut j = RevoluteJointBuilder::new().local_anchor1(v(anchor_in_parent.0, anchor_in_parent.1)).local_anchor2(v(0.0, 0.0)).contacts_enabled(false);
+    if let Some([lo, hi]) = limits {
+        j = j.limits([lo as f32, hi as f32]);
+    }
+    world.insert_impulse_joint(parent, child, j)
+}
+
+/// Thigh and shank lengths and the mass scale of a leg after the imperfections.
+fn leg_geometry(robot: &RobotParams, sim: &SimParams, leg: Leg) -> (f64, f64, f64) {
+    let (length_scale, mass_scale) = match leg {
+        Leg::Right => (1.0, 1.0),
+        Leg::Left => (sim.imperfections.left_leg_length_scale, sim.imperfections.left_leg_mass_scale),
+    };
+    (robot.thigh.length_m * length_scale, robot.shank.length_m * length_scale, mass_scale)
+}
+
+/// Build the world with the robot standing, feet flat, the hands on the handle.
+pub fn build(robot: &RobotParams, sim: &SimParams, pose: StandingPose) -> (PhysicsWorld, Model) {
+    let mut world = PhysicsWorld::new();
+    world.gravity = v(0.0, -sim.gravity_m_s2);
+    world.integration_parameters.dt = sim.physics_dt_s as f32;
+    world.integration_parameters.num_solver_iterations = sim.solver_iterations as usize;
+
+    let ground_group = InteractionGroups::new(Group::GROUP_1, Group::GROUP_2 | Group::GROUP_3, InteractionTestMode::And);
+    let foot_group = InteractionGroups::new(Group::GROUP_2, Group::GROUP_1, InteractionTestMode::And);
+    let wheel_group = InteractionGroups::new(Group::GROUP_3, Group::GROUP_1, InteractionTestMode::And);
+
+    // Ground: a long fixed slab whose top is y = 0.
+    let ground = world.insert_body(RigidBodyBuilder::fixed().translation(v(0.0, -0.5)));
+    let ground_collider = world.insert_collider(
+        ColliderBuilder::cuboid(1000.0, 0.5).friction(1.0).collision_groups(ground_group).friction_combine_rule(CoefficientCombineRule::Multiply),
+        Some(ground),
+    );
+
+    // The hip stands over the origin with both legs vertical; the right leg decides the
+    // hip height, and a shorter left leg (imperfections) stands on its toes' worth of air.
+    let (r_thigh, r_shank, _) = leg_geometry(robot, sim, Leg::Right);
+    let hip_y = robot.foot.ankle_height_m + r_thigh + r_shank + START_GAP_M;
+    let t = &robot.torso;
+    let torso_inertia = t.mass_kg * (t.length_m.powi(2) + t.depth_m.powi(2)) / 12.0;
+    let torso = body(&mut world, 0.0, hip_y, pose.torso_rad, (0.0, t.com_above_hip_m), t.mass_kg, torso_inertia);
+
+    let mut legs = Vec::new();
+    let mut joint_bodies = [(torso, torso); LEG_JOINTS];
+    let mut leg_lengths = [(0.0, 0.0); 2];
+    for leg in Leg::BOTH {
+        let (thigh_len, shank_len, mass_scale) = leg_geometry(robot, sim, leg);
+        leg_lengths[leg.index()] = (thigh_len, shank_len);
+        let m_thigh = robot.thigh.mass_kg * mass_scale;
+        let m_shank = robot.shank.mass_kg * mass_scale;
+        let m_foot = robot.foot.mass_kg * mass_scale;
+        let thigh = body(&mut world, 0.0, hip_y, 0.0, (0.0, -thigh_len / 2.0), m_thigh, m_thigh * thigh_len.powi(2) / 12.0);
+        let knee_y = hip_y - thigh_len;
+        let shank = body(&mut world, 0.0, knee_y, 0.0, (0.0, -shank_len / 2.0), m_shank, m_shank * shank_len.powi(2) / 12.0);
+        let ankle_y = knee_y - shank_len;
+        let f = &robot.foot;
+        let centre = (f.length_m / 2.0 - f.heel_m, -f.ankle_height_m * 0.6);
+        let foot_inertia = m_foot * (f.length_m.powi(2) + f.ankle_height_m.powi(2)) / 12.0;
+        let foot = body(&mut world, 0.0, ankle_y, 0.0, centre, m_foot, foot_inertia);
+        let foot_collider = world.insert_collider(
+            ColliderBuilder::cuboid((f.length_m / 2.0) as f32, (FOOT_THICKNESS_M / 2.0) as f32)
+                .translation(v(f.length_m / 2.0 - f.heel_m, -f.ankle_height_m + FOOT_THICKNESS_M / 2.0))
+                .density(0.0)
+                .friction(sim.foot_friction as f32)
+                .restitution(0.0)
+                .collision_groups(foot_group),
+            Some(foot),
+        );
+        let lim = |k: JointKind| Some([robot.joint(k).lower_limit_rad, robot.joint(k).upper_limit_rad]);
+        revolute(&mut world, torso, thigh, (0.0, 0.0), lim(JointKind::Hip));
+        revolute(&mut world, thigh, shank, (0.0, -thigh_len), lim(JointKind::Knee));
+        revolute(&mut world, shank, foot, (0.0, -shank_len), lim(JointKind::Ankle));
+        joint_bodies[joint_index(leg, JointKind::Hip)] = (torso, thigh);
+        joint_bodies[joint_index(leg, JointKind::Knee)] = (thigh, shank);
+        joint_bodies[joint_index(leg, JointKind::Ankle)] = (shank, foot);
+        legs.push(LegBodies { thigh, shank, foot, foot_collider });
+    }
+
+    // Arm: from the shoulder at the torso's top, down and forward to the handle at its
+    // constant height.
+    let shoulder_x = -t.length_m * pose.torso_rad.sin();
+    let shoulder_y = hip_y + t.length_m * pose.torso_rad.cos();
+    let arm_len = robot.arm.length_m;
+    let c = &robot.cart;
+    let handle_y = c.handle_height_m;
+    let arm_angle = ((shoulder_y - handle_y) / arm_len).clamp(-1.0, 1.0).acos();
+    let handle_x = shoulder_x + arm_len * arm_angle.sin();
+    let m_arm = robot.arm.mass_kg;
+    let arm = body(&mut world, shoulder_x, shoulder_y, arm_angle, (0.0, -arm_len / 2.0), m_arm, m_arm * arm_len.powi(2) / 12.0);
+    revolute(&mut world, torso, arm, (0.0, t.length_m), None);
+
+    // Cart frame, its origin on the handle axis: handle, bars down to the axles, the corner
+    // masses on the axles (low, so the cart does not pitch).
+    let axle_y = c.wheel_radius_m - handle_y;
+    let rear = c.handle_behind_rear_axle_m;
+    let front = rear + c.wheelbase_m;
+    let frame_com = ((rear + front) / 2.0, axle_y / 2.0);
+    let mass = c.frame_mass_kg + 2.0 * c.corner_mass_kg;
+    let com = (
+        (c.frame_mass_kg * frame_com.0 + c.corner_mass_kg * (rear + front)) / mass,
+        (c.frame_mass_kg * frame_com.1 + 2.0 * c.corner_mass_kg * axle_y) / mass,
+    );
+    let d2 = |p: (f64, f64)| (p.0 - com.0).powi(2) + (p.1 - com.1).powi(2);
+    let frame_size2 = c.wheelbase_m.powi(2) + axle_y.powi(2);
+    let inertia = c.frame_mass_kg * (frame_size2 / 12.0 + d2(frame_com)) + c.corner_mass_kg * (d2((rear, axle_y)) + d2((front, axle_y)));
+    let cart = body(&mut world, handle_x, handle_y, 0.0, com, mass, inertia);
+    let handle = if sim.imperfections.handle_stiffness_n_per_m > 0.0 {
+        let handle = body(&mut world, handle_x, handle_y, 0.0, (0.0, 0.0), HANDLE_MASS_KG, 1e-4);
+        let k = sim.imperfections.handle_stiffness_n_per_m as f32;
+        // Critically damped for the handle's own mass riding on the spring, plus the arm's.
+        let damping = 2.0 * (k * (HANDLE_MASS_KG + m_arm) as f32).sqrt();
+        let spring = GenericJointBuilder::new(JointAxesMask::ANG_X)
+            .local_anchor1(v(0.0, 0.0))
+            .local_anchor2(v(0.0, 0.0))
+            .contacts_enabled(false)
+            .motor_model(JointAxis::LinX, MotorModel::ForceBased)
+            .motor_model(JointAxis::LinY, MotorModel::ForceBased)
+            .motor_position(JointAxis::LinX, 0.0, k, damping)
+            .motor_position(JointAxis::LinY, 0.0, k, damping);
+        world.insert_impulse_joint(cart, handle, spring);
+        handle
+    } else {
+        cart
+    };
+    let hand_joint = revolute(&mut world, arm, handle, (0.0, -arm_len), None);
+
+    let mut wheels = [cart; 2];
+    for (i, axle_x) in [rear, front].into_iter().enumerate() {
+        let m = c.wheel_mass_kg;
+        let r = c.wheel_radius_m;
+        let wheel = body(&mut world, handle_x + axle_x, c.wheel_radius_m, 0.0, (0.0, 0.0), m, 0.5 * m * r * r);
+        world.insert_collider(
+            ColliderBuilder::ball(r as f32).density(0.0).friction(sim.wheel_friction as f32).restitution(0.0).collision_groups(wheel_group),
+            Some(wheel),
+        );
+        revolute(&mut world, cart, wheel, (axle_x, axle_y), None);
+        wheels[i] = wheel;
+    }
+
+    let model = Model {
+        ground_collider,
+        torso,
+        legs: [legs[0], legs[1]],
+        arm,
+        handle,
+        cart,
+        wheels,
+        hand_joint,
+        joint_bodies,
+        leg_lengths_m: leg_lengths,
+    };
+    (world, model)
+}
+
+/// The standing joint targets for a torso tilt: legs vertical, feet flat.
+pub fn standing_targets(pose: StandingPose) -> [f64; LEG_JOINTS] {
+    let mut t = [0.0; LEG_JOINTS];
+    for leg in Leg::BOTH {
+        t[joint_index(leg, JointKind::Hip)] = -pose.torso_rad;
+    }
+    t
+}
+
+/// A foot's sole point under the ankle, in world coordinates, from its body's pose.
+pub fn sole_point(robot: &RobotParams, foot_x: f64, foot_y: f64, foot_angle: f64) -> FootPose {
+    FootPose {
+        x_m: foot_x + robot.foot.ankle_height_m * foot_angle.sin(),
+        y_m: foot_y - robot.foot.ankle_height_m * foot_angle.cos(),
+        pitch_rad: foot_angle,
+    }
+}
