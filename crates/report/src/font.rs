@@ -1,0 +1,189 @@
+//! Finding a font for plot text at run time. plotters' `ab_glyph` backend has no built-in font,
+//! and the repository ships none, so a TrueType/OpenType file is loaded from the system: the
+//! file named by `BIPED_FONT` if set, else the first of [`SYSTEM_FONT_PATHS`] that loads. When
+//! none does, pictures are still drawn, without any text, and a [`FontWarning`] says so: the CSV
+//! holds the data, the picture is a convenience that must not make a command fail.
+
+use std::fmt;
+use std::path::{Path, PathBuf};
+use std::sync::Mutex;
+
+/// Environment variable naming a font file to use before the system paths.
+pub const FONT_ENV: &str = "BIPED_FONT";
+
+/// Where common systems keep a plain sans-serif font, tried in this order.
+pub const SYSTEM_FONT_PATHS: &[&str] = &[
+    "/usr/share/fonts/truetype/dejavu/DejaVuSans.ttf",
+    "/usr/share/fonts/TTF/DejaVuSans.ttf",
+    "/usr/share/fonts/dejavu/DejaVuSans.ttf",
+    "/usr/share/fonts/dejavu-sans-fonts/DejaVuSans.ttf",
+    "/usr/share/fonts/truetype/liberation/LiberationSans-Regular.ttf",
+    "/usr/share/fonts/liberation-sans/LiberationSans-Regular.ttf",
+    "/usr/share/fonts/truetype/freefont/FreeSans.ttf",
+    "/usr/share/fonts/truetype/noto/NotoSans-Regular.ttf",
+    "/usr/share/fonts/noto/NotoSans-Regular.ttf",
+    "/usr/local/share/fonts/DejaVuSans.ttf",
+    "/System/Library/Fonts/Supplemental/Arial.ttf",
+    "/Library/Fonts/Arial.ttf",
+    "C:\\Windows\\Fonts\\arial.ttf",
+];
+
+/// Which font a plot or picture should use for its text.
+#[derive(Debug, Clone, PartialEq, Eq, Default)]
+pub enum FontChoice {
+    /// `BIPED_FONT`, then [`SYSTEM_FONT_PATHS`].
+    #[default]
+    Auto,
+    /// Only this file.
+    File(PathBuf),
+    /// No text at all, on purpose (no warning is returned).
+    Off,
+}
+
+/// Returned by plot and picture functions that drew no text because no font could be loaded.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct FontWarning {
+    /// Each file tried, with why it could not be used.
+    pub tried: Vec<(PathBuf, String)>,
+}
+
+impl fmt::Display for FontWarning {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(
+            f,
+            "no usable font, picture drawn without text (set {FONT_ENV} to a .ttf file); tried:"
+        )?;
+        for (path, why) in &self.tried {
+            write!(f, " {} ({why});", path.display())?;
+        }
+        Ok(())
+    }
+}
+
+/// The outcome of looking for a font: the plotters family name to draw text with, or none.
+pub(crate) struct Text {
+    pub family: Option<&'static str>,
+    pub warning: Option<FontWarning>,
+}
+
+/// Every font file looked at so far, with the plotters family it was registered as or why it
+/// could not be. plotters keeps fonts in a global table that needs `'static` bytes, so each file
+/// is read and leaked at most once per process, and a bad file is not leaked again on every plot.
+type Loaded = Vec<(PathBuf, Result<&'static str, String>)>;
+static LOADED: Mutex<Loaded> = Mutex::new(Vec::new());
+
+pub(crate) fn resolve(choice: &FontChoice) -> Text {
+    if *choice == FontChoice::Off {
+        return Text {
+            family: None,
+            warning: None,
+        };
+    }
+    let mut tried = Vec::new();
+    for path in candidates(choice, std::env::var_os(FONT_ENV)) {
+        match load(&path) {
+            Ok(family) => {
+                return Text {
+                    family: Some(family),
+                    warning: None,
+                }
+            }
+            Err(why) => tried.push((path, why)),
+        }
+    }
+    Text {
+        family: None,
+        warning: Some(FontWarning { tried }),
+    }
+}
+
+/// The files to try for `choice`, given the value of `BIPED_FONT` (an empty value counts as
+/// unset).
+fn candidates(choice: &FontChoice, env: Option<std::ffi::OsString>) -> Vec<PathBuf> {
+    match choice {
+        FontChoice::Off => Vec::new(),
+        FontChoice::File(p) => vec![p.clone()],
+        FontChoice::Auto => env
+            .filter(|v| !v.is_empty())
+            .map(PathBuf::from)
+            .into_iter()
+            .chain(SYSTEM_FONT_PATHS.iter().map(PathBuf::from))
+            .collect(),
+    }
+}
+
+fn load(path: &Path) -> Result<&'static str, String> {
+    // A poisoned lock only means another thread panicked while holding it; the list itself is
+    // still valid, so keep using it rather than panicking here too.
+    let mut loaded = LOADED.lock().unwrap_or_else(|e| e.into_inner());
+    if let Some((_, outcome)) = loaded.iter().find(|(p, _)| p == path) {
+        return outcome.clone();
+    }
+    let outcome = match std::fs::read(path) {
+        // A missing file is not remembered: it may be installed while a long run goes on, and
+        // trying again costs nothing.
+        Err(e) => return Err(e.to_string()),
+        Ok(bytes) => {
+            let bytes: &'static [u8] = Box::leak(bytes.into_boxed_slice());
+            let family: &'static str =
+                Box::leak(format!("biped-font-{}", loaded.len()).into_boxed_str());
+            plotters::style::register_font(family, plotters::style::FontStyle::Normal, bytes)
+                .map(|()| family)
+                .map_err(|_| "not a TrueType/OpenType font".to_string())
+        }
+    };
+    loaded.push((path.to_path_buf(), outcome.clone()));
+    outcome
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::test_dir;
+
+    #[test]
+    fn off_gives_no_font_and_no_warning() {
+        let t = resolve(&FontChoice::Off);
+        assert!(t.family.is_none() && t.warning.is_none());
+    }
+
+    #[test]
+    fn env_var_is_tried_before_system_paths() {
+        let with = candidates(&FontChoice::Auto, Some("/opt/my.ttf".into()));
+        assert_eq!(with[0], PathBuf::from("/opt/my.ttf"));
+        assert_eq!(with.len(), SYSTEM_FONT_PATHS.len() + 1);
+        let empty = candidates(&FontChoice::Auto, Some("".into()));
+        assert_eq!(empty[0], PathBuf::from(SYSTEM_FONT_PATHS[0]));
+        let file = candidates(
+            &FontChoice::File("a.ttf".into()),
+            Some("/opt/my.ttf".into()),
+        );
+        assert_eq!(file, vec![PathBuf::from("a.ttf")]);
+    }
+
+    #[test]
+    fn missing_and_invalid_files_give_a_warning_naming_them() {
+        let dir = test_dir("font_invalid");
+        let junk = dir.join("junk.ttf");
+        std::fs::write(&junk, b"this is not a font").unwrap();
+        for path in [dir.join("missing.ttf"), junk] {
+            let t = resolve(&FontChoice::File(path.clone()));
+            assert!(t.family.is_none());
+            let w = t.warning.unwrap();
+            assert_eq!(w.tried.len(), 1);
+            assert_eq!(w.tried[0].0, path);
+            assert!(w.to_string().contains(path.to_str().unwrap()));
+        }
+    }
+
+    #[test]
+    fn a_real_font_loads_once() {
+        let Some(path) = crate::test_font() else {
+            eprintln!("skipped: no system font found");
+            return;
+        };
+        let a = resolve(&FontChoice::File(path.clone())).family.unwrap();
+        let b = resolve(&FontChoice::File(path)).family.unwrap();
+        assert_eq!(a, b);
+    }
+}
