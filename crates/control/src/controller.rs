@@ -1,0 +1,370 @@
+//! The whole architecture at one control period (Figure 3): the CPG and the guardians
+//! propose, the actor averages and explores, the critics judge the transition, SSR (or SRV)
+//! scales the total critic, and every CMAC that acted learns by eq. (1).
+//!
+//! Order within a period, for the state x_k just read:
+//! 1. the critics judge the transition x_{k-1} -> x_k (TD errors, eq. 4; the predefined energy
+//!    and step critics); the total critic is their weighted average (Figure 10);
+//! 2. the exploration rule turns it into the scaled reinforcement r_hat and the next sigma
+//!    (eqs. 9-15, or SRV's eqs. 7-8);
+//! 3. the CPG and every guardian that acted at x_{k-1} learn from the action y_{k-1} with
+//!    r_hat (eq. 1); with `supervised` guardian learning, the CPG also takes an LMS step
+//!    towards the guardians' mean action while they intervened;
+//! 4. the CPG and the guardians propose at x_k, the actor averages and draws y_k.
+
+use crate::actor::{mean_action, Actor};
+use crate::context::{PostureHistory, StepContext};
+use crate::cpg::Cpg;
+use crate::error::ControlError;
+use crate::gait::ideal_support;
+use crate::guardian::{Guardian, Proposal};
+use crate::guardians::{BangBangGuardian, EnergyGuardian, HeightGuardian, PostureGuardian, StepGuardian};
+use crate::scenario::{ExplorationKind, GuardianLearning, Scenario};
+use biped_learn::{Exploration, ExplorationRule, SrvParams, SsrParams};
+use biped_robot::{FailureReason, Leg, Readings, RobotParams, Sensors, LEG_JOINTS};
+use serde::{Deserialize, Serialize};
+
+/// What learns in the current phase of a run.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Mode {
+    /// The CPG's eq. (1) updates.
+    pub cpg_learns: bool,
+    /// The guardians' action CMACs' eq. (1) updates.
+    pub guardians_learn: bool,
+    /// The TD critics.
+    pub critics_learn: bool,
+    /// The exploration rule's state (SSR's rmax, rmin, sigma).
+    pub exploration_learns: bool,
+    /// Use this standard deviation instead of the rule's (pre-training).
+    pub sigma_override_rad: Option<f64>,
+    /// Use this scaled reinforcement for the guardians instead of the rule's (pre-training
+    /// with a trusted teacher: "the reinforcement is always equal to 1", eq. 3).
+    pub guardian_r_hat_override: Option<f64>,
+}
+
+impl Mode {
+    /// The learning run of section 4.2: everything learns.
+    pub fn learning() -> Mode {
+        Mode { cpg_learns: true, guardians_learn: true, critics_learn: true, exploration_learns: true, sigma_override_rad: None, guardian_r_hat_override: None }
+    }
+
+    /// Evaluation: nothing learns and sigma is zero.
+    pub fn evaluation() -> Mode {
+        Mode { cpg_learns: false, guardians_learn: false, critics_learn: false, exploration_learns: false, sigma_override_rad: Some(0.0), guardian_r_hat_override: None }
+    }
+}
+
+/// A registered guardian and the weight of its critic in the total critic.
+pub struct Registered {
+    pub guardian: Box<dyn Guardian>,
+    pub critic_weight: f64,
+    acted: bool,
+    interventions: u64,
+}
+
+/// What happened in one control period, for figures and statistics.
+#[derive(Debug, Clone, Copy)]
+pub struct StepRecord {
+    pub ctx: StepContext,
+    /// The action y drawn by the Gaussian unit, and the filtered joint targets sent.
+    pub action_rad: [f64; LEG_JOINTS],
+    pub targets_rad: [f64; LEG_JOINTS],
+    /// The total critic of the transition into this state, and its scaled value.
+    pub total_critic: f64,
+    pub r_hat: f64,
+    pub sigma_rad: f64,
+    /// Whether the posture guardian intervened at this state.
+    pub posture_acting: bool,
+    /// Whether the free foot hit an obstacle in the transition into this state.
+    pub obstacle_hit: bool,
+}
+
+/// The learning architecture.
+pub struct Controller {
+    pub robot: RobotParams,
+    pub cpg: Cpg,
+    pub guardians: Vec<Registered>,
+    pub exploration: ExplorationRule,
+    pub actor: Actor,
+    pub mode: Mode,
+    supervised: Option<f64>,
+    period_s: f64,
+    limits_rad: [[f64; 2]; LEG_JOINTS],
+    history: PostureHistory,
+    previous_action: Option<[f64; LEG_JOINTS]>,
+    previous_mean: [f64; LEG_JOINTS],
+    previous_guarded: bool,
+    obstacle_hit: bool,
+    last_record: Option<StepRecord>,
+}
+
+/// Build the exploration rule a scenario asks for.
+pub fn exploration_rule(s: &Scenario) -> Result<ExplorationRule, ControlError> {
+    Ok(match s.actor.exploration {
+        ExplorationKind::Ssr => ExplorationRule::ssr(SsrParams {
+            lambda: s.actor.ssr.lambda,
+            gamma: s.actor.ssr.gamma,
+            k: s.actor.ssr.k,
+            r_max_init: 0.0,
+            r_min_init: 0.0,
+            sigma_init: 0.0,
+        })?,
+        ExplorationKind::Srv => ExplorationRule::srv(SrvParams { rho: s.actor.srv.rho, k: s.actor.srv.k, r_max_init: 0.0, r_bar_init: 0.0, sigma_floor: s.actor.srv.sigma_floor })?,
+    })
+}
+
+impl Controller {
+    /// The architecture of a scenario: the CPG (untrained) and the enabled guardians.
+    pub fn new(s: &Scenario, seed: u64) -> Result<Controller, ControlError> {
+        let cpg = Cpg::new(&s.cpg.size, s.cpg.alpha)?;
+        let mut c = Controller {
+            robot: s.robot.clone(),
+            cpg,
+            guardians: Vec::new(),
+            exploration: exploration_rule(s)?,
+            actor: Actor::new(&s.actor, s.robot.control_period_s, seed),
+            mode: Mode::learning(),
+            supervised: (s.cpg.learn_from_guardians == GuardianLearning::Supervised).then_some(s.cpg.supervised_alpha),
+            period_s: s.gait.period_s,
+            limits_rad: std::array::from_fn(|i| {
+                let j = s.robot.joint(biped_robot::joint_at(i).1);
+                [j.lower_limit_rad - crate::actor::COMMAND_MARGIN_RAD, j.upper_limit_rad + crate::actor::COMMAND_MARGIN_RAD]
+            }),
+            history: PostureHistory::default(),
+            previous_action: None,
+            previous_mean: [0.0; LEG_JOINTS],
+            previous_guarded: false,
+            obstacle_hit: false,
+            last_record: None,
+        };
+        if s.posture.enabled {
+            c.register(Box::new(PostureGuardian::new(&s.posture)?), s.critic.posture);
+        }
+        if s.height.enabled {
+            c.register(Box::new(HeightGuardian::new(&s.height, s.robot.control_period_s)?), s.critic.height);
+        }
+        if s.step.enabled {
+            c.register(Box::new(StepGuardian::new(&s.step)), s.critic.step);
+        }
+        if s.energy.enabled {
+            c.register(Box::new(EnergyGuardian::new(s.energy.energy_scale_j)), s.critic.energy);
+        }
+        if s.bang_bang.enabled {
+            c.register(Box::new(BangBangGuardian::new(&s.bang_bang, s.posture.clip_rad)?), 0.0);
+        }
+        Ok(c)
+    }
+
+    /// Add a guardian; `critic_weight` is its share of the total critic (0 for none).
+    pub fn register(&mut self, guardian: Box<dyn Guardian>, critic_weight: f64) {
+        self.guardians.push(Registered { guardian, critic_weight, acted: false, interventions: 0 });
+    }
+
+    /// Remove the guardian of this name (pre-training teachers), if registered.
+    pub fn unregister(&mut self, name: &str) -> Option<Box<dyn Guardian>> {
+        let i = self.guardians.iter().position(|g| g.guardian.name() == name)?;
+        Some(self.guardians.remove(i).guardian)
+    }
+
+    /// The registered guardian of this name.
+    pub fn guardian(&self, name: &str) -> Option<&dyn Guardian> {
+        self.guardians.iter().find(|g| g.guardian.name() == name).map(|g| g.guardian.as_ref())
+    }
+
+    /// Control periods in which the named guardian intervened, since the controller was made.
+    pub fn interventions(&self, name: &str) -> u64 {
+        self.guardians.iter().find(|g| g.guardian.name() == name).map_or(0, |g| g.interventions)
+    }
+
+    pub fn set_mode(&mut self, mode: Mode) {
+        self.mode = mode;
+        for g in &mut self.guardians {
+            g.guardian.set_learning(mode.critics_learn);
+        }
+    }
+
+    /// The standard deviation of the next action.
+    pub fn sigma_rad(&self) -> f64 {
+        self.mode.sigma_override_rad.unwrap_or_else(|| self.exploration.sigma())
+    }
+
+    fn context(&self, sensors: Sensors, time_s: f64, phase: f64, step_length_m: f64, energy_j: f64) -> StepContext {
+        let support_leg = if ideal_support(phase, Leg::Right) { Leg::Right } else { Leg::Left };
+        StepContext {
+            sensors,
+            posture_history_rad: self.history.values(),
+            time_s,
+            phase,
+            step_length_m,
+            period_s: self.period_s,
+            support_leg,
+            energy_j,
+            cpg_rad: [0.0; LEG_JOINTS],
+        }
+    }
+
+    /// Start an episode from the readings of a robot standing with `targets_rad`.
+    pub fn begin_episode(&mut self, readings: &Readings, targets_rad: &[f64; LEG_JOINTS]) {
+        let sensors = Sensors::from_counts(&self.robot, &readings.encoder_counts);
+        self.history = PostureHistory::new(sensors.posture_rad);
+        let ctx = self.context(sensors, 0.0, 0.0, 0.0, 0.0);
+        for g in &mut self.guardians {
+            g.guardian.begin_episode(&ctx);
+            g.acted = false;
+        }
+        self.cpg.clear();
+        self.actor.begin_episode(targets_rad);
+        self.previous_action = None;
+        self.previous_guarded = false;
+        self.last_record = None;
+    }
+
+    /// Judge the transition into `ctx` and learn from the previous action.
+    fn judge_and_learn(&mut self, ctx: &StepContext, failure: Option<FailureReason>) -> Result<(f64, f64), ControlError> {
+        let mut weighted = 0.0;
+        let mut weights = 0.0;
+        self.obstacle_hit = false;
+        for g in &mut self.guardians {
+            if let Some(c) = g.guardian.critique(ctx, failure)? {
+                if g.guardian.name() == "step" && c < 0.0 {
+                    self.obstacle_hit = true;
+                }
+                if g.critic_weight > 0.0 {
+                    weighted += g.critic_weight * c;
+                    weights += g.critic_weight;
+                }
+            }
+        }
+        let total = if weights > 0.0 { weighted / weights } else { 0.0 };
+        let Some(y) = self.previous_action else {
+            return Ok((total, 0.0));
+        };
+        let r_hat = if self.mode.exploration_learns {
+            self.exploration.observe(total)?
+        } else {
+            match &self.exploration {
+                ExplorationRule::Ssr(s) => s.scale(total),
+                ExplorationRule::Srv(_) => 0.0,
+            }
+        };
+        if self.mode.cpg_learns {
+            self.cpg.learn(&y, r_hat, &self.limits_rad)?;
+            if let (Some(alpha), true) = (self.supervised, self.previous_guarded) {
+                // EXPERIMENT gates
+                let gate_r = std::env::var("GATE_R").is_ok();
+                let max_p: f64 = std::env::var("GATE_P").ok().and_then(|v| v.parse().ok()).unwrap_or(10.0);
+                let p_abs = ctx.posture_history_rad[1].abs();
+                let scale = if gate_r { r_hat.max(0.0) } else { 1.0 };
+                if p_abs <= max_p && scale > 0.0 {
+                    self.cpg.supervise(&self.previous_mean, alpha * scale, &self.limits_rad)?;
+                }
+            }
+        }
+        if self.mode.guardians_learn {
+            let guardian_r_hat = self.mode.guardian_r_hat_override.unwrap_or(r_hat);
+            for g in &mut self.guardians {
+                if g.acted {
+                    g.guardian.learn(&y, guardian_r_hat)?;
+                }
+            }
+        }
+        Ok((total, r_hat))
+    }
+
+    /// One control period: read, judge, learn, act. Returns the joint targets to send.
+    pub fn step(&mut self, readings: &Readings, time_s: f64, phase: f64, step_length_m: f64) -> Result<[f64; LEG_JOINTS], ControlError> {
+        let sensors = Sensors::from_counts(&self.robot, &readings.encoder_counts);
+        self.history.push(sensors.posture_rad);
+        let mut ctx = self.context(sensors, time_s, phase, step_length_m, readings.energy_j);
+        let (total, r_hat) = self.judge_and_learn(&ctx, None)?;
+        ctx.cpg_rad = self.cpg.output(phase, self.period_s, step_length_m)?;
+        let mut proposals: Vec<Proposal> = Vec::with_capacity(self.guardians.len());
+        let mut posture_acting = false;
+        let mut guarded = false;
+        for g in &mut self.guardians {
+            let p = g.guardian.act(&ctx)?;
+            g.acted = p.is_some();
+            if let Some(p) = p {
+                g.interventions += 1;
+                guarded = true;
+                if g.guardian.name() == "posture" {
+                    posture_acting = true;
+                }
+                proposals.push(p);
+            }
+        }
+        let mu = mean_action(&ctx.cpg_rad, &proposals);
+        let sigma = self.sigma_rad();
+        let (y, targets) = self.actor.act(&mu, sigma, &self.limits_rad)?;
+        self.previous_action = Some(y);
+        self.previous_mean = mu;
+        self.previous_guarded = guarded;
+        self.last_record = Some(StepRecord { ctx, action_rad: y, targets_rad: targets, total_critic: total, r_hat, sigma_rad: sigma, posture_acting, obstacle_hit: self.obstacle_hit });
+        Ok(targets)
+    }
+
+    /// The last period's record.
+    pub fn last_record(&self) -> Option<&StepRecord> {
+        self.last_record.as_ref()
+    }
+
+    /// The episode failed at these readings: the terminal critique and the last update.
+    pub fn fail(&mut self, readings: Option<&Readings>, time_s: f64, phase: f64, step_length_m: f64, failure: FailureReason) -> Result<(), ControlError> {
+        let sensors = match readings {
+            Some(r) => Sensors::from_counts(&self.robot, &r.encoder_counts),
+            None => self.last_record.map(|r| r.ctx.sensors).ok_or_else(|| ControlError::Scenario("failure before the first step".into()))?,
+        };
+        let energy = readings.map_or(0.0, |r| r.energy_j);
+        let ctx = self.context(sensors, time_s, phase, step_length_m, energy);
+        self.judge_and_learn(&ctx, Some(failure))?;
+        self.previous_action = None;
+        Ok(())
+    }
+
+    /// Every CMAC weight is finite (a cheap health check for tests and checkpoints).
+    pub fn weights_finite(&self) -> bool {
+        self.cpg.cmac.weights().iter().all(|w| w.is_finite())
+    }
+}
+
+/// Saved state of the learning modules (the CPG, every guardian, exploration, the Gaussian
+/// unit's random stream).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct ControllerState {
+    pub cpg: biped_learn::Cmac,
+    pub guardians: std::collections::BTreeMap<String, serde_json::Value>,
+    pub exploration: ExplorationRule,
+    pub gaussian: biped_learn::GaussianUnit,
+    pub interventions: std::collections::BTreeMap<String, u64>,
+}
+
+impl Controller {
+    pub fn save(&self) -> ControllerState {
+        ControllerState {
+            cpg: self.cpg.cmac.clone(),
+            guardians: self.guardians.iter().map(|g| (g.guardian.name().to_string(), g.guardian.save())).collect(),
+            exploration: self.exploration.clone(),
+            gaussian: self.actor.gaussian.clone(),
+            interventions: self.guardians.iter().map(|g| (g.guardian.name().to_string(), g.interventions)).collect(),
+        }
+    }
+
+    /// Restore a saved state into a controller built from the same scenario. A guardian
+    /// missing from the state keeps its fresh weights (e.g. the bang-bang controller added
+    /// for the hardware phase).
+    pub fn load(&mut self, state: &ControllerState) -> Result<(), ControlError> {
+        if state.cpg.config() != self.cpg.cmac.config() {
+            return Err(ControlError::Checkpoint("the CPG CMAC is configured differently from the scenario's".into()));
+        }
+        self.cpg.cmac = state.cpg.clone();
+        for g in &mut self.guardians {
+            if let Some(v) = state.guardians.get(g.guardian.name()) {
+                g.guardian.load(v)?;
+            }
+            g.interventions = state.interventions.get(g.guardian.name()).copied().unwrap_or(0);
+        }
+        self.exploration = state.exploration.clone();
+        self.actor.gaussian = state.gaussian.clone();
+        Ok(())
+    }
+}

@@ -1,0 +1,172 @@
+//! The central pattern generator (section 3.1, Figure 4): a CMAC of time t (periodic in the
+//! walking period T), step length S and T, giving the six joint positions; 4 layers and a
+//! resolution of 10 per input by default. The CMAC reads the phase (t mod T)/T on [0, 1),
+//! since t is periodic with a period that is itself an input.
+//!
+//! It is pre-trained by LMS on the ideal gaits of section 4.1 over a grid of S and T, then
+//! learns by eq. (1) towards the actions taken, and, with `learn_from_guardians =
+//! supervised`, also by LMS towards the guardians' corrected action while they intervene.
+
+use crate::error::ControlError;
+use crate::gait::ideal_joints;
+use crate::scenario::{CmacSize, PretrainParams};
+use biped_learn::{Activation, Cmac, CmacConfig, InputSpec, Memory};
+use biped_robot::{RobotParams, LEG_JOINTS};
+use rand::{RngExt, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+use serde::{Deserialize, Serialize};
+
+/// Ranges of the CPG's inputs (section 4.1): phase, walking period, step length.
+pub const PERIOD_RANGE_S: [f64; 2] = [0.0, 2.0];
+pub const STEP_LENGTH_RANGE_M: [f64; 2] = [-0.1, 0.3];
+
+/// The CPG: its CMAC and learning rates.
+#[derive(Debug, Clone, Serialize, Deserialize)]
+pub struct Cpg {
+    pub cmac: Cmac,
+    pub alpha: f64,
+    #[serde(skip)]
+    pending: Option<Activation>,
+}
+
+/// What CPG pre-training measured.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct CpgPretrainReport {
+    pub samples: u64,
+    /// RMS joint error on the training grid after the last epoch.
+    pub train_rms_error_rad: f64,
+    /// RMS joint error against the ideal gait at random (S, T) points off the grid.
+    pub held_out_rms_error_rad: f64,
+    pub held_out_points: usize,
+}
+
+impl Cpg {
+    pub fn new(size: &CmacSize, alpha: f64) -> Result<Self, ControlError> {
+        let inputs = vec![
+            InputSpec::periodic("phase", 0.0, 1.0, size.resolutions[0]),
+            InputSpec::clipped("period_s", PERIOD_RANGE_S[0], PERIOD_RANGE_S[1], size.resolutions[1]),
+            InputSpec::clipped("step_length_m", STEP_LENGTH_RANGE_M[0], STEP_LENGTH_RANGE_M[1], size.resolutions[2]),
+        ];
+        let cmac = Cmac::new(CmacConfig::new(inputs, LEG_JOINTS, size.layers).with_memory(Memory::Auto))?;
+        Ok(Cpg { cmac, alpha, pending: None })
+    }
+
+    /// Joint positions at a gait state, remembered for the update that follows.
+    pub fn output(&mut self, phase: f64, period_s: f64, step_length_m: f64) -> Result<[f64; LEG_JOINTS], ControlError> {
+        let act = self.cmac.activate(&[phase, period_s, step_length_m])?;
+        let mut out = [0.0; LEG_JOINTS];
+        self.cmac.output_at(&act, &mut out)?;
+        self.pending = Some(act);
+        Ok(out)
+    }
+
+    /// Joint positions at a gait state, without remembering it.
+    pub fn peek(&self, phase: f64, period_s: f64, step_length_m: f64) -> Result<[f64; LEG_JOINTS], ControlError> {
+        let mut out = [0.0; LEG_JOINTS];
+        self.cmac.output(&[phase, period_s, step_length_m], &mut out)?;
+        Ok(out)
+    }
+
+    /// Eq. (1) at the last output: w += alpha r_hat (y - a). A safeguard keeps the outputs
+    /// within `limits_rad`: a joint whose update would carry its output further outside is
+    /// not updated (with a negative r_hat, eq. (1) pushes a away from y, and nothing in the
+    /// rule itself stops it).
+    pub fn learn(&mut self, applied_rad: &[f64; LEG_JOINTS], r_hat: f64, limits_rad: &[[f64; 2]; LEG_JOINTS]) -> Result<(), ControlError> {
+        if let Some(act) = &self.pending {
+            let mut a = [0.0; LEG_JOINTS];
+            self.cmac.output_at(act, &mut a)?;
+            let mut target = *applied_rad;
+            for j in 0..LEG_JOINTS {
+                let next = a[j] + self.alpha * r_hat * (applied_rad[j] - a[j]);
+                let [lo, hi] = limits_rad[j];
+                if (next > hi && next > a[j]) || (next < lo && next < a[j]) {
+                    target[j] = a[j];
+                }
+            }
+            self.cmac.reinforce(act, &target, r_hat, self.alpha)?;
+        }
+        Ok(())
+    }
+
+    /// LMS towards `target_rad` at the last output (learning from a teaching guardian), the
+    /// targets clamped to `limits_rad`. A guardian's proposal is relative to the CPG, so each
+    /// step moves the CPG by a share of the correction again: while the guardian keeps
+    /// intervening the CPG integrates its correction, and the clamp bounds the integral.
+    pub fn supervise(&mut self, target_rad: &[f64; LEG_JOINTS], alpha: f64, limits_rad: &[[f64; 2]; LEG_JOINTS]) -> Result<(), ControlError> {
+        if let Some(act) = &self.pending {
+            let target: [f64; LEG_JOINTS] = std::array::from_fn(|j| target_rad[j].clamp(limits_rad[j][0], limits_rad[j][1]));
+            self.cmac.reinforce(act, &target, 1.0, alpha)?;
+        }
+        Ok(())
+    }
+
+    pub fn clear(&mut self) {
+        self.pending = None;
+    }
+
+    /// Section 4.1: LMS on the ideal gaits over a grid of S and T, then the RMS error on
+    /// held-out points. `progress` is told the fraction done.
+    pub fn pretrain(
+        &mut self,
+        robot: &RobotParams,
+        step_height_m: f64,
+        p: &PretrainParams,
+        seed: u64,
+        progress: &mut dyn FnMut(f64),
+    ) -> Result<CpgPretrainReport, ControlError> {
+        let n = p.cpg_grid_points;
+        let lerp = |[a, b]: [f64; 2], i: usize| a + (b - a) * i as f64 / (n - 1) as f64;
+        let mut rng = ChaCha8Rng::seed_from_u64(seed);
+        let mut samples = 0u64;
+        let mut last_sq = 0.0;
+        let mut last_count = 0usize;
+        for epoch in 0..p.cpg_epochs {
+            let final_epoch = epoch + 1 == p.cpg_epochs;
+            for i in 0..n {
+                for j in 0..n {
+                    let s = lerp(p.cpg_step_lengths_m, i);
+                    let t = lerp(p.cpg_periods_s, j);
+                    for k in 0..p.cpg_phase_samples {
+                        // Jitter within each phase sample so the whole period is covered.
+                        let phase = (k as f64 + rng.random_range(0.0..1.0)) / p.cpg_phase_samples as f64;
+                        let target = ideal_joints(robot, phase, s, step_height_m).map_err(|e| ControlError::Gait(e.to_string()))?;
+                        if final_epoch {
+                            let out = self.peek(phase, t, s)?;
+                            last_sq += out.iter().zip(&target).map(|(a, b)| (a - b).powi(2)).sum::<f64>();
+                            last_count += LEG_JOINTS;
+                        }
+                        self.cmac.lms(&[phase, t, s], &target, p.cpg_alpha)?;
+                        samples += 1;
+                    }
+                }
+            }
+            progress((epoch + 1) as f64 / p.cpg_epochs as f64);
+        }
+        let held_out_points = 2000;
+        let held_out = self.rms_error(robot, step_height_m, p, held_out_points, seed ^ 0x5eed)?;
+        Ok(CpgPretrainReport {
+            samples,
+            train_rms_error_rad: (last_sq / last_count.max(1) as f64).sqrt(),
+            held_out_rms_error_rad: held_out,
+            held_out_points,
+        })
+    }
+
+    /// RMS joint error against the ideal gait at random (phase, S, T) inside the training
+    /// ranges, drawn off the grid.
+    pub fn rms_error(&self, robot: &RobotParams, step_height_m: f64, p: &PretrainParams, points: usize, seed: u64) -> Result<f64, ControlError> {
+        let mut rng = ChaCha8Rng::seed_from_u64(seed);
+        let [s0, s1] = p.cpg_step_lengths_m;
+        let [t0, t1] = p.cpg_periods_s;
+        let mut sq = 0.0;
+        for _ in 0..points {
+            let s = rng.random_range(s0..s1);
+            let t = rng.random_range(t0..t1);
+            let phase = rng.random_range(0.0..1.0);
+            let target = ideal_joints(robot, phase, s, step_height_m).map_err(|e| ControlError::Gait(e.to_string()))?;
+            let out = self.peek(phase, t, s)?;
+            sq += out.iter().zip(&target).map(|(a, b)| (a - b).powi(2)).sum::<f64>();
+        }
+        Ok((sq / (points * LEG_JOINTS) as f64).sqrt())
+    }
+}

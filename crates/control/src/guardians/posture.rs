@@ -1,0 +1,147 @@
+//! The posture guardian (section 3.2, Figure 5; thresholds of sections 4.1-4.2).
+//!
+//! A CMAC of the posture at the current and two previous control periods, p(t), p(t-1),
+//! p(t-2) (resolutions 20, 20, 5, four layers, inputs truncated at +-pi/5), outputs three
+//! corrections: the supporting ankle and the two hips. It intervenes when |posture| exceeds
+//! pi/20. Interpretation: the two hip outputs are the supporting and the free hip (not right
+//! and left), so that one learned correction serves both legs alike.
+//!
+//! Its critic is a TD critic CMAC on the same inputs (Figure 10). The raw reinforcement is 0
+//! while |posture| is within pi/20, falls linearly to -1 as it approaches pi/5, and is -1 at
+//! any failure (terminal).
+
+use super::{critic_shape, from_json, same_shape, to_json, violation_reinforcement};
+use crate::context::StepContext;
+use crate::correction::{build_cmac, CorrectionCmac};
+use crate::error::ControlError;
+use crate::guardian::{Guardian, Proposal};
+use crate::scenario::PostureParams;
+use biped_learn::TdCritic;
+use biped_robot::{joint_index, FailureReason, JointKind, LEG_JOINTS};
+use serde::{Deserialize, Serialize};
+
+pub struct PostureGuardian {
+    params: PostureParams,
+    actor: CorrectionCmac,
+    critic: TdCritic,
+    acting: bool,
+    /// The first PD teacher of Figure 12 (pre-training only): gains on posture and its rate,
+    /// and the control period for the rate.
+    ankle_teacher: Option<(f64, f64, f64)>,
+}
+
+#[derive(Serialize, Deserialize)]
+struct Saved {
+    actor: biped_learn::Cmac,
+    critic: TdCritic,
+}
+
+impl PostureGuardian {
+    pub fn new(params: &PostureParams) -> Result<Self, ControlError> {
+        let c = params.clip_rad;
+        let inputs = [("posture_rad", -c, c), ("posture_prev_rad", -c, c), ("posture_prev2_rad", -c, c)];
+        let actor = CorrectionCmac::new(build_cmac(&inputs, &params.size, 3)?, params.alpha);
+        let critic = TdCritic::new(build_cmac(&inputs, &params.critic.size, 1)?, params.critic.gamma, params.critic.beta)?;
+        Ok(PostureGuardian { params: params.clone(), actor, critic, acting: false, ankle_teacher: None })
+    }
+
+    /// The joints its three outputs drive, for a supporting leg.
+    fn joints(ctx: &StepContext) -> [usize; 3] {
+        let support = ctx.support_leg;
+        [
+            joint_index(support, JointKind::Ankle),
+            joint_index(support, JointKind::Hip),
+            joint_index(support.other(), JointKind::Hip),
+        ]
+    }
+
+    /// Pre-training (Figure 12): a PD teacher on posture whose action is added to this
+    /// CMAC's ankle output, `kp p + kd dp/dt`; a backward lean (positive posture) is met by a
+    /// positive ankle angle, which tips the shank and body forward over the foot.
+    pub fn with_ankle_teacher(mut self, kp: f64, kd: f64, control_period_s: f64) -> Self {
+        self.ankle_teacher = Some((kp, kd, control_period_s));
+        self
+    }
+
+    /// Whether |posture| is beyond the intervention threshold.
+    pub fn violated(&self, ctx: &StepContext) -> bool {
+        ctx.sensors.posture_rad.abs() > self.params.threshold_rad
+    }
+
+    pub fn actor(&self) -> &CorrectionCmac {
+        &self.actor
+    }
+
+    pub fn critic(&self) -> &TdCritic {
+        &self.critic
+    }
+}
+
+impl Guardian for PostureGuardian {
+    fn name(&self) -> &'static str {
+        "posture"
+    }
+
+    fn act(&mut self, ctx: &StepContext) -> Result<Option<Proposal>, ControlError> {
+        self.acting = self.violated(ctx);
+        if !self.acting {
+            self.actor.clear();
+            return Ok(None);
+        }
+        let joints = Self::joints(ctx);
+        let values = self.actor.propose(&ctx.posture_history_rad, &joints, &ctx.cpg_rad)?;
+        let mut p = Proposal::default();
+        for k in 0..3 {
+            p.joints_rad[joints[k]] = Some(values[k]);
+        }
+        if let (Some(ankle), Some((kp, kd, dt))) = (&mut p.joints_rad[joints[0]], self.ankle_teacher) {
+            let [p0, p1, _] = ctx.posture_history_rad;
+            *ankle += kp * p0 + kd * (p0 - p1) / dt;
+        }
+        Ok(Some(p))
+    }
+
+    fn acting(&self) -> bool {
+        self.acting
+    }
+
+    fn critique(&mut self, ctx: &StepContext, failure: Option<FailureReason>) -> Result<Option<f64>, ControlError> {
+        let x = ctx.posture_history_rad;
+        let td = match failure {
+            Some(_) => self.critic.terminal(-1.0)?,
+            None => {
+                let excess = ctx.sensors.posture_rad.abs() - self.params.threshold_rad;
+                let r = violation_reinforcement(excess, self.params.clip_rad - self.params.threshold_rad);
+                self.critic.step(&x, r)?
+            }
+        };
+        Ok(Some(td))
+    }
+
+    fn learn(&mut self, applied_rad: &[f64; LEG_JOINTS], r_hat: f64) -> Result<(), ControlError> {
+        self.actor.learn(applied_rad, r_hat)
+    }
+
+    fn set_learning(&mut self, on: bool) {
+        self.critic.set_learning(on);
+    }
+
+    fn begin_episode(&mut self, _ctx: &StepContext) {
+        self.critic.reset_episode();
+        self.actor.clear();
+        self.acting = false;
+    }
+
+    fn save(&self) -> serde_json::Value {
+        to_json(&Saved { actor: self.actor.cmac.clone(), critic: self.critic.clone() })
+    }
+
+    fn load(&mut self, state: &serde_json::Value) -> Result<(), ControlError> {
+        let saved: Saved = from_json(state, "posture guardian")?;
+        same_shape(&saved.actor, &self.actor.cmac, "posture actor")?;
+        critic_shape(&saved.critic, &self.critic, "posture critic")?;
+        self.actor.cmac = saved.actor;
+        self.critic = saved.critic;
+        Ok(())
+    }
+}

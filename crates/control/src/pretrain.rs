@@ -1,0 +1,244 @@
+//! Pre-training (section 4.1), in three phases, each reported with its sample count and
+//! final error:
+//!
+//! 1. The CPG CMAC by LMS on the ideal gaits over a grid of step lengths and periods.
+//! 2. The posture CMAC in the simulator with two parallel PD teachers (Figure 12): the first
+//!    one's action is added to the posture CMAC's ankle output; the second one's is added to
+//!    the CPG's step-length command. As the paper explains, the second teacher is really in
+//!    parallel: it proposes the CPG's joint positions with the foot placement of the
+//!    corrected step length (see `StepLengthTeacher`). The standard deviation is zero, and the posture CMAC
+//!    learns by eq. (1) with a reinforcement of 1, the case of eq. (3) where "the other
+//!    controller is perfect" and eq. (1) becomes LMS: it converges to the teachers' action.
+//! 3. The critics, with a standard deviation that starts at zero and switches on and off at
+//!    random (exponentially distributed) times, "to scan as many states as possible" and
+//!    find the failure regions. The actors do not learn in this phase.
+
+use crate::controller::{Controller, ControllerState, Mode};
+use crate::context::StepContext;
+use crate::cpg::CpgPretrainReport;
+use crate::episode::{run_episode, Schedule};
+use crate::error::ControlError;
+use crate::guardian::{Guardian, Proposal};
+use crate::guardians::PostureGuardian;
+use crate::learning::{episode_seed, learning_schedule};
+use crate::scenario::Scenario;
+use biped_robot::Robot;
+use rand::{RngExt, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+use serde::{Deserialize, Serialize};
+
+/// What a simulated pre-training phase did.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct PhaseReport {
+    /// Control periods (samples) run.
+    pub samples: u64,
+    pub sim_s: f64,
+    pub episodes: u64,
+    /// Phase-specific final error (see `error_name`), over the last fifth of the samples.
+    pub final_error: f64,
+    pub error_name: String,
+}
+
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct PretrainReport {
+    pub cpg: CpgPretrainReport,
+    pub posture: PhaseReport,
+    pub critics: PhaseReport,
+}
+
+/// Reports progress of a phase: its name and the fraction done.
+pub type ProgressFn<'a> = dyn FnMut(&str, f64) + 'a;
+
+/// The second teacher of Figure 12: while the posture is beyond the threshold, a PD action
+/// on the step length, `dS = -(kp p + kd dp/dt)` (a backward lean, positive posture, shortens
+/// the step; a forward lean lengthens it, moving the feet under the falling body), "added to
+/// the CPG's step-length command thus controlling foot positions".
+///
+/// Interpretation: the step-length change is applied as the foot placement it stands for,
+/// not by feeding S + dS to the CPG's input. A longer step puts the free foot dS/2 further
+/// forward and the supporting foot dS/2 further back under the hip, which for a leg of length
+/// L is a change of +dS/(2L) at the free hip and -dS/(2L) at the supporting hip; so this
+/// teacher proposes the CPG's joints with those two hip changes. Feeding S + dS to the CPG
+/// instead changes the hips by amounts whose sign depends on the gait phase (the step-length
+/// input scales a triangle wave), which the posture CMAC, reading posture alone, cannot
+/// learn: in our trials it learned hip corrections of the wrong sign for half the period,
+/// which then drove the CPG's hips to their limits.
+struct StepLengthTeacher {
+    kp: f64,
+    kd: f64,
+    leg_length_m: f64,
+    control_period_s: f64,
+    threshold_rad: f64,
+    acting: bool,
+}
+
+impl Guardian for StepLengthTeacher {
+    fn name(&self) -> &'static str {
+        "step_length_teacher"
+    }
+
+    fn act(&mut self, ctx: &StepContext) -> Result<Option<Proposal>, ControlError> {
+        self.acting = ctx.sensors.posture_rad.abs() > self.threshold_rad;
+        if !self.acting {
+            return Ok(None);
+        }
+        let [p0, p1, _] = ctx.posture_history_rad;
+        let step_change_m = -(self.kp * p0 + self.kd * (p0 - p1) / self.control_period_s);
+        let hip_change_rad = step_change_m / (2.0 * self.leg_length_m);
+        let support = biped_robot::joint_index(ctx.support_leg, biped_robot::JointKind::Hip);
+        let free = biped_robot::joint_index(ctx.support_leg.other(), biped_robot::JointKind::Hip);
+        let mut p = Proposal::default();
+        p.joints_rad[support] = Some(ctx.cpg_rad[support] - hip_change_rad);
+        p.joints_rad[free] = Some(ctx.cpg_rad[free] + hip_change_rad);
+        Ok(Some(p))
+    }
+
+    fn acting(&self) -> bool {
+        self.acting
+    }
+}
+
+/// A disturbance for posture pre-training: every episode adds a constant offset, drawn
+/// uniformly in +-`max_rad`, to both ankles, so the robot leans and falls forwards as well as
+/// backwards and the teachers teach the posture CMAC both halves of its input space (the
+/// ideal gait alone only ever falls backwards).
+struct AnkleDisturbance {
+    max_rad: f64,
+    offset_rad: f64,
+    rng: ChaCha8Rng,
+}
+
+impl Guardian for AnkleDisturbance {
+    fn name(&self) -> &'static str {
+        "ankle_disturbance"
+    }
+
+    fn act(&mut self, ctx: &StepContext) -> Result<Option<Proposal>, ControlError> {
+        let mut p = Proposal::default();
+        for leg in biped_robot::Leg::BOTH {
+            let j = biped_robot::joint_index(leg, biped_robot::JointKind::Ankle);
+            p.joints_rad[j] = Some(ctx.cpg_rad[j] + self.offset_rad);
+        }
+        Ok(Some(p))
+    }
+
+    fn acting(&self) -> bool {
+        true
+    }
+
+    fn begin_episode(&mut self, _ctx: &StepContext) {
+        self.offset_rad = if self.max_rad > 0.0 { self.rng.random_range(-self.max_rad..=self.max_rad) } else { 0.0 };
+    }
+}
+
+/// Run whole-walk episodes until `sim_s` of simulated time has passed; `each` sees every
+/// record. Returns (samples, episodes, simulated seconds).
+fn run_for<R: Robot + ?Sized>(
+    robot: &mut R,
+    controller: &mut Controller,
+    schedule: &Schedule,
+    seed: u64,
+    sim_s: f64,
+    name: &str,
+    progress: &mut ProgressFn,
+    each: &mut dyn FnMut(&mut Controller, &crate::controller::StepRecord, f64),
+) -> Result<(u64, u64, f64), ControlError> {
+    let (mut samples, mut episodes, mut t) = (0u64, 0u64, 0.0f64);
+    while t < sim_s {
+        let mut records = Vec::new();
+        let summary = run_episode(robot, controller, schedule, episode_seed(seed, episodes), &mut |r, _| records.push(*r))?;
+        episodes += 1;
+        for r in &records {
+            samples += 1;
+            each(controller, r, (t + r.ctx.time_s) / sim_s);
+        }
+        t += summary.walk_s.max(robot.control_period_s());
+        progress(name, (t / sim_s).min(1.0));
+    }
+    Ok((samples, episodes, t))
+}
+
+/// All three phases on `robot` (a simulator), from an untrained architecture.
+pub fn pretrain<R: Robot + ?Sized>(scenario: &Scenario, robot: &mut R, seed: u64, progress: &mut ProgressFn) -> Result<(ControllerState, PretrainReport), ControlError> {
+    let p = &scenario.pretrain;
+    let dt = scenario.robot.control_period_s;
+
+    // 1. The CPG by LMS.
+    let mut controller = Controller::new(scenario, seed)?;
+    let cpg = controller
+        .cpg
+        .pretrain(&scenario.robot, scenario.gait.step_height_m, p, seed, &mut |f| progress("cpg", f))?;
+    let schedule = learning_schedule(scenario);
+
+    // 2. The posture CMAC with its two teachers, sigma 0, the teachers trusted (r_hat = 1).
+    let mut posture = PhaseReport { samples: 0, sim_s: 0.0, episodes: 0, final_error: 0.0, error_name: "mean_abs_posture_rad".into() };
+    if scenario.posture.enabled && p.posture_sim_s > 0.0 {
+        let mut teaching = Controller::new(scenario, seed)?;
+        teaching.load(&controller.save())?;
+        teaching.unregister("posture");
+        let weight = scenario.critic.posture;
+        let mut posture_params = scenario.posture.clone();
+        posture_params.alpha = p.posture_alpha;
+        teaching.register(Box::new(PostureGuardian::new(&posture_params)?.with_ankle_teacher(p.ankle_teacher_kp, p.ankle_teacher_kd, dt)), weight);
+        teaching.register(
+            Box::new(StepLengthTeacher {
+                kp: p.step_teacher_kp,
+                kd: p.step_teacher_kd,
+                leg_length_m: scenario.robot.leg_length_m(),
+                control_period_s: dt,
+                threshold_rad: scenario.posture.threshold_rad,
+                acting: false,
+            }),
+            0.0,
+        );
+        if p.posture_disturbance_rad > 0.0 {
+            teaching.register(Box::new(AnkleDisturbance { max_rad: p.posture_disturbance_rad, offset_rad: 0.0, rng: ChaCha8Rng::seed_from_u64(seed ^ 0xd157) }), 0.0);
+        }
+        teaching.set_mode(Mode { cpg_learns: false, guardians_learn: true, critics_learn: true, exploration_learns: false, sigma_override_rad: Some(0.0), guardian_r_hat_override: Some(1.0) });
+        // Final error: the mean |posture| the teachers and the CMAC together held, over the
+        // last fifth of the samples.
+        let (mut abs_sum, mut n) = (0.0, 0u64);
+        let (samples, episodes, sim_s) = run_for(robot, &mut teaching, &schedule, seed ^ 0x1, p.posture_sim_s, "posture", progress, &mut |_, r, done| {
+            if done > 0.8 {
+                abs_sum += r.ctx.sensors.posture_rad.abs();
+                n += 1;
+            }
+        })?;
+        controller.load(&teaching.save())?;
+        posture = PhaseReport { samples, sim_s, episodes, final_error: abs_sum / n.max(1) as f64, error_name: "mean_abs_posture_rad".into() };
+    }
+
+    // 3. The critics, sigma switching on and off at random times.
+    let mut critics = PhaseReport { samples: 0, sim_s: 0.0, episodes: 0, final_error: 0.0, error_name: "mean_abs_td_error".into() };
+    if p.critic_sim_s > 0.0 {
+        controller.set_mode(Mode { cpg_learns: false, guardians_learn: false, critics_learn: true, exploration_learns: false, sigma_override_rad: Some(0.0), guardian_r_hat_override: None });
+        let mut rng = ChaCha8Rng::seed_from_u64(seed ^ 0xc0ffee);
+        let mut next_switch = exp_sample(&mut rng, p.critic_switch_mean_s);
+        let mut on = false;
+        let (mut abs_sum, mut count) = (0.0, 0u64);
+        let mut elapsed = 0.0;
+        let (samples, episodes, sim_s) = run_for(robot, &mut controller, &schedule, seed ^ 0x2, p.critic_sim_s, "critics", progress, &mut |ctl, r, done| {
+            elapsed += dt;
+            if elapsed >= next_switch {
+                on = !on;
+                next_switch = elapsed + exp_sample(&mut rng, p.critic_switch_mean_s);
+                let mut mode = ctl.mode;
+                mode.sigma_override_rad = Some(if on { p.critic_sigma_rad } else { 0.0 });
+                ctl.set_mode(mode);
+            }
+            if done > 0.8 {
+                abs_sum += r.total_critic.abs();
+                count += 1;
+            }
+        })?;
+        critics = PhaseReport { samples, sim_s, episodes, final_error: abs_sum / count.max(1) as f64, error_name: "mean_abs_td_error".into() };
+    }
+    controller.set_mode(Mode::learning());
+    Ok((controller.save(), PretrainReport { cpg, posture, critics }))
+}
+
+fn exp_sample(rng: &mut ChaCha8Rng, mean_s: f64) -> f64 {
+    let u: f64 = rng.random_range(f64::EPSILON..1.0);
+    -mean_s * u.ln()
+}
+

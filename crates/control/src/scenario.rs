@@ -1,0 +1,457 @@
+//! A scenario: everything a run needs, read from one JSON file and validated as a whole.
+//!
+//! `robot` and `sim` describe the machine (crate `biped-robot`); the other sections are the
+//! learning architecture of sections 3-4 of the paper: the gait the CPG starts from, the CMAC
+//! sizes, which guardians are on, the critic weights, the actor's filter and exploration, the
+//! pre-training and the learning run. `scenarios/paper.json` is the default and is embedded in
+//! the binary; every value in it says why it was chosen.
+//!
+//! Parsing rejects unknown fields, and validation checks every value; an error names the file,
+//! the field and the allowed range.
+
+use biped_robot::validate::{parse_json, Check, ScenarioError};
+use biped_robot::{RobotParams, SimParams};
+use serde::{Deserialize, Serialize};
+use std::collections::BTreeMap;
+
+/// The walking pattern asked for (section 4.1, Figure 11; section 4.2's ramp).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct GaitParams {
+    /// Desired step length S.
+    pub step_length_m: f64,
+    /// Walking period T (one full cycle: a step of each leg).
+    pub period_s: f64,
+    /// Step height H of the ideal gait.
+    pub step_height_m: f64,
+    /// The step-length command grows from zero to S over this time at the start of an
+    /// episode and shrinks back to zero over the same time before its planned end.
+    pub ramp_s: f64,
+}
+
+/// Size of one CMAC: a resolution per input and a number of layers. The inputs and their
+/// ranges are fixed by the paper; the sizes are for the user to change.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct CmacSize {
+    pub resolutions: Vec<usize>,
+    pub layers: usize,
+}
+
+/// A TD critic (eqs. 4-6).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct CriticParams {
+    pub size: CmacSize,
+    /// Discount gamma of eq. (4).
+    pub gamma: f64,
+    /// Learning rate beta of eq. (6).
+    pub beta: f64,
+}
+
+/// The central pattern generator (section 3.1).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct CpgParams {
+    /// Phase, walking period, step length.
+    pub size: CmacSize,
+    /// Learning rate alpha of eq. (1).
+    pub alpha: f64,
+    /// How the CPG learns from the guardians' corrective actions (section 3.1 offers both):
+    /// `reinforcement` folds them into eq. (1) only; `supervised` also moves the CPG towards
+    /// the corrected action by LMS while a guardian intervenes.
+    pub learn_from_guardians: GuardianLearning,
+    /// LMS rate for `supervised`.
+    pub supervised_alpha: f64,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum GuardianLearning {
+    Reinforcement,
+    Supervised,
+}
+
+/// The posture guardian (section 3.2, Figure 5).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct PostureParams {
+    pub enabled: bool,
+    /// Intervenes when |posture| exceeds this (section 4.2: pi/20).
+    pub threshold_rad: f64,
+    /// Inputs p(t), p(t-1), p(t-2) are truncated at +- this (section 4.1: pi/5).
+    pub clip_rad: f64,
+    pub size: CmacSize,
+    pub alpha: f64,
+    pub critic: CriticParams,
+}
+
+/// The body height guardian (section 3.2, Figure 6).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct HeightParams {
+    pub enabled: bool,
+    /// Intervenes when the height leaves this band around its running average (section 4.2).
+    pub band_m: f64,
+    /// Time constant of the running average of the height.
+    pub average_time_s: f64,
+    /// Range of the CMAC's body height input.
+    pub height_range_m: [f64; 2],
+    pub size: CmacSize,
+    pub alpha: f64,
+    pub critic: CriticParams,
+}
+
+/// The step constraint (section 3.2, Figure 7): imaginary obstacles moving at the desired
+/// walking speed.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct StepParams {
+    pub enabled: bool,
+    pub obstacle_height_m: f64,
+    /// Obstacle length = `obstacle_length_per_step` x S + `obstacle_length_offset_m`.
+    pub obstacle_length_per_step: f64,
+    pub obstacle_length_offset_m: f64,
+}
+
+/// The energy constraint (section 3.2).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct EnergyParams {
+    pub enabled: bool,
+    /// Reinforcement = -(energy in the control period) / this.
+    pub energy_scale_j: f64,
+}
+
+/// The bang-bang posture controller added for the hardware (section 4.3).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct BangBangParams {
+    pub enabled: bool,
+    /// Acts when |posture| exceeds this (section 4.3: pi/10).
+    pub threshold_rad: f64,
+    /// Size of its one-layer, low-resolution CMAC.
+    pub size: CmacSize,
+    /// Magnitude of its initial action at the hips (it learns from there).
+    pub hip_action_rad: f64,
+    pub alpha: f64,
+}
+
+/// Weights of the total critic (Figure 10): a weighted average of the guardians' critics.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct CriticWeights {
+    pub posture: f64,
+    pub height: f64,
+    pub energy: f64,
+    pub step: f64,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum ExplorationKind {
+    Ssr,
+    Srv,
+}
+
+/// SSR's constants (eqs. 9-15).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SsrSettings {
+    pub lambda: f64,
+    pub gamma: f64,
+    /// Search factor k: the Gaussian's standard deviation is k sigma.
+    pub k: f64,
+}
+
+/// SRV's constants (eqs. 7-8).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SrvSettings {
+    /// Rate of the running average of r.
+    pub rho: f64,
+    pub k: f64,
+    pub sigma_floor: f64,
+}
+
+/// The actor (Figure 8) and its output stage (section 4).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ActorParams {
+    pub exploration: ExplorationKind,
+    pub ssr: SsrSettings,
+    pub srv: SrvSettings,
+    /// Exploration perturbations are generated as relative increments accumulated over time
+    /// (a leaky accumulator with this time constant) rather than drawn afresh every period.
+    pub exploration_time_constant_s: f64,
+    /// Largest change of a joint command in one control period (relative actions).
+    pub max_increment_rad: f64,
+    /// Cut-off of the first-order low-pass filter at the joint level.
+    pub filter_cutoff_hz: f64,
+}
+
+/// Pre-training (section 4.1).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct PretrainParams {
+    /// CPG by LMS on ideal gaits: step lengths and periods of the training grid.
+    pub cpg_step_lengths_m: [f64; 2],
+    pub cpg_periods_s: [f64; 2],
+    pub cpg_grid_points: usize,
+    pub cpg_phase_samples: usize,
+    pub cpg_epochs: usize,
+    pub cpg_alpha: f64,
+    /// Posture CMAC with two PD teachers (Figure 12), in simulated seconds.
+    pub posture_sim_s: f64,
+    /// The posture CMAC's learning rate while it learns from the teachers.
+    pub posture_alpha: f64,
+    /// Each posture pre-training episode offsets both ankles by a constant drawn in +- this,
+    /// so the robot falls forwards as well as backwards.
+    pub posture_disturbance_rad: f64,
+    /// PD teacher on the posture CMAC's ankle output.
+    pub ankle_teacher_kp: f64,
+    pub ankle_teacher_kd: f64,
+    /// PD teacher on the CPG's step-length command.
+    pub step_teacher_kp: f64,
+    pub step_teacher_kd: f64,
+    /// Critics, with a standard deviation switching on at random times, in simulated seconds.
+    pub critic_sim_s: f64,
+    pub critic_sigma_rad: f64,
+    /// Mean time between switches of the critic pre-training's standard deviation.
+    pub critic_switch_mean_s: f64,
+}
+
+/// The learning run (sections 4.2-4.3).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct LearningParams {
+    /// Learning stops when one walk lasts this long (80 s in the paper).
+    pub target_walk_s: f64,
+    /// And in any case after this much simulated time.
+    pub max_sim_hours: f64,
+    /// fig13's average walking time is over this many most recent episodes.
+    pub average_episodes: usize,
+    /// Checkpoint every this much simulated time.
+    pub checkpoint_every_sim_s: f64,
+}
+
+/// A whole scenario.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Scenario {
+    pub name: String,
+    pub description: String,
+    /// The default seed of every run of this scenario.
+    pub seed: u64,
+    pub robot: RobotParams,
+    pub sim: SimParams,
+    pub gait: GaitParams,
+    pub cpg: CpgParams,
+    pub posture: PostureParams,
+    pub height: HeightParams,
+    pub step: StepParams,
+    pub energy: EnergyParams,
+    pub bang_bang: BangBangParams,
+    pub critic: CriticWeights,
+    pub actor: ActorParams,
+    pub pretrain: PretrainParams,
+    pub learning: LearningParams,
+    /// Reasons for the values of the learning sections, keyed by dotted path.
+    #[serde(default, skip_serializing_if = "BTreeMap::is_empty")]
+    pub why: BTreeMap<String, String>,
+}
+
+/// The embedded default scenario, `scenarios/paper.json`.
+pub const PAPER_JSON: &str = include_str!("../../../scenarios/paper.json");
+/// How errors name the embedded default.
+pub const PAPER_LABEL: &str = "<embedded scenarios/paper.json>";
+/// The embedded robot of the hardware emulator, `scenarios/hardware.json`.
+pub const HARDWARE_JSON: &str = include_str!("../../../scenarios/hardware.json");
+pub const HARDWARE_LABEL: &str = "<embedded scenarios/hardware.json>";
+
+impl Scenario {
+    /// Parse and validate a scenario; `label` names the file in errors.
+    pub fn from_json(label: &str, text: &str) -> Result<Scenario, ScenarioError> {
+        let scenario: Scenario = parse_json(label, text)?;
+        scenario.validate(label)?;
+        Ok(scenario)
+    }
+
+    /// The embedded paper scenario.
+    pub fn paper() -> Scenario {
+        Scenario::from_json(PAPER_LABEL, PAPER_JSON).expect("the embedded paper scenario is valid (a test checks it)")
+    }
+
+    /// The embedded hardware-emulator scenario.
+    pub fn hardware() -> Scenario {
+        Scenario::from_json(HARDWARE_LABEL, HARDWARE_JSON).expect("the embedded hardware scenario is valid (a test checks it)")
+    }
+
+    /// Read a scenario file, or the embedded default for `None`.
+    pub fn load(path: Option<&std::path::Path>) -> Result<Scenario, ScenarioError> {
+        match path {
+            None => Ok(Scenario::paper()),
+            Some(p) => {
+                let label = p.display().to_string();
+                let text = std::fs::read_to_string(p).map_err(|e| ScenarioError {
+                    file: label.clone(),
+                    field: String::new(),
+                    problem: format!("cannot be read: {e}"),
+                })?;
+                Scenario::from_json(&label, &text)
+            }
+        }
+    }
+
+    /// Check every value.
+    pub fn validate(&self, file: &str) -> Result<(), ScenarioError> {
+        let top = Check::new(file);
+        if self.name.trim().is_empty() {
+            return Err(top.error("name", "is empty"));
+        }
+        self.robot.validate(&top.at("robot"))?;
+        self.sim.validate(&top.at("sim"), self.robot.control_period_s, self.robot.pid_period_s)?;
+        let c = top.at("gait");
+        c.within("step_length_m", self.gait.step_length_m, -0.1, 0.3, "m (the CPG's step length range, section 4.1)")?;
+        c.positive("period_s", self.gait.period_s, 2.0, "s (the CPG's period range, section 4.1)")?;
+        c.within("step_height_m", self.gait.step_height_m, 0.0, 0.2, "m")?;
+        c.within("ramp_s", self.gait.ramp_s, 0.0, 60.0, "s")?;
+        if self.gait.period_s < 4.0 * self.robot.control_period_s {
+            return Err(c.error("period_s", "must span at least four control periods"));
+        }
+        let c = top.at("cpg");
+        size_ok(&c.at("size"), &self.cpg.size, 3)?;
+        c.within("alpha", self.cpg.alpha, 0.0, 1.0, "")?;
+        c.within("supervised_alpha", self.cpg.supervised_alpha, 0.0, 1.0, "")?;
+        let c = top.at("posture");
+        c.positive("clip_rad", self.posture.clip_rad, 1.5, "rad")?;
+        c.positive("threshold_rad", self.posture.threshold_rad, self.posture.clip_rad, "rad (below clip_rad)")?;
+        size_ok(&c.at("size"), &self.posture.size, 3)?;
+        c.within("alpha", self.posture.alpha, 0.0, 1.0, "")?;
+        critic_ok(&c.at("critic"), &self.posture.critic, 3)?;
+        let c = top.at("height");
+        c.positive("band_m", self.height.band_m, 0.5, "m")?;
+        c.positive("average_time_s", self.height.average_time_s, 600.0, "s")?;
+        let [lo, hi] = self.height.height_range_m;
+        c.within("height_range_m[0]", lo, 0.0, 5.0, "m")?;
+        if !(hi.is_finite() && hi > lo && hi <= 5.0) {
+            return Err(c.error("height_range_m[1]", format!("= {hi}: must exceed height_range_m[0] = {lo} and be at most 5 m")));
+        }
+        size_ok(&c.at("size"), &self.height.size, 2)?;
+        c.within("alpha", self.height.alpha, 0.0, 1.0, "")?;
+        critic_ok(&c.at("critic"), &self.height.critic, 2)?;
+        let c = top.at("step");
+        c.within("obstacle_height_m", self.step.obstacle_height_m, 0.0, 0.2, "m")?;
+        c.within("obstacle_length_per_step", self.step.obstacle_length_per_step, 0.0, 0.95, "(a fraction of S; the gaps must stay open)")?;
+        c.within("obstacle_length_offset_m", self.step.obstacle_length_offset_m, 0.0, 0.2, "m")?;
+        top.at("energy").positive("energy_scale_j", self.energy.energy_scale_j, 1e6, "J")?;
+        let c = top.at("bang_bang");
+        c.positive("threshold_rad", self.bang_bang.threshold_rad, self.posture.clip_rad, "rad (below posture.clip_rad)")?;
+        size_ok(&c.at("size"), &self.bang_bang.size, 3)?;
+        c.within("hip_action_rad", self.bang_bang.hip_action_rad, 0.0, 0.5, "rad")?;
+        c.within("alpha", self.bang_bang.alpha, 0.0, 1.0, "")?;
+        let c = top.at("critic");
+        for (name, w) in [("posture", self.critic.posture), ("height", self.critic.height), ("energy", self.critic.energy), ("step", self.critic.step)] {
+            c.within(name, w, 0.0, 1e3, "")?;
+        }
+        let total = self.critic_weight_total();
+        if total <= 0.0 {
+            return Err(c.error("posture", "every enabled critic has weight 0: the total critic would be undefined"));
+        }
+        let minor = (if self.energy.enabled { self.critic.energy } else { 0.0 }) + (if self.step.enabled { self.critic.step } else { 0.0 });
+        let major = total - minor;
+        if major > 0.0 && minor / total >= 0.05 {
+            return Err(c.error(
+                "energy",
+                format!("energy and step weigh {:.1} % of the total critic: section 3.3 keeps them under 5 %", 100.0 * minor / total),
+            ));
+        }
+        let c = top.at("actor");
+        let s = &self.actor.ssr;
+        c.at("ssr").positive("lambda", s.lambda, 0.999_999, "(below 1)")?;
+        c.at("ssr").positive("gamma", s.gamma, 0.999_999, "(below 1)")?;
+        c.at("ssr").within("k", s.k, 0.0, 100.0, "")?;
+        let v = &self.actor.srv;
+        c.at("srv").positive("rho", v.rho, 1.0, "")?;
+        c.at("srv").within("k", v.k, 0.0, 100.0, "")?;
+        c.at("srv").positive("sigma_floor", v.sigma_floor, 1.0, "rad")?;
+        c.within("exploration_time_constant_s", self.actor.exploration_time_constant_s, 0.0, 10.0, "s")?;
+        c.positive("max_increment_rad", self.actor.max_increment_rad, 1.0, "rad")?;
+        let nyquist = 0.5 / self.robot.control_period_s;
+        c.positive("filter_cutoff_hz", self.actor.filter_cutoff_hz, nyquist, "Hz (up to half the control rate)")?;
+        let c = top.at("pretrain");
+        let p = &self.pretrain;
+        for (name, [a, b], lo, hi) in [("cpg_step_lengths_m", p.cpg_step_lengths_m, -0.1, 0.3), ("cpg_periods_s", p.cpg_periods_s, 0.05, 2.0)] {
+            if !(a.is_finite() && b.is_finite() && a >= lo && b <= hi && a < b) {
+                return Err(c.error(name, format!("= [{a}, {b}]: must be an increasing pair within [{lo}, {hi}]")));
+            }
+        }
+        c.count("cpg_grid_points", p.cpg_grid_points as u64, 2, 1000)?;
+        c.count("cpg_phase_samples", p.cpg_phase_samples as u64, 4, 10_000)?;
+        c.count("cpg_epochs", p.cpg_epochs as u64, 1, 10_000)?;
+        c.positive("cpg_alpha", p.cpg_alpha, 1.0, "")?;
+        c.within("posture_sim_s", p.posture_sim_s, 0.0, 36_000.0, "s")?;
+        c.within("posture_alpha", p.posture_alpha, 0.0, 1.0, "")?;
+        c.within("posture_disturbance_rad", p.posture_disturbance_rad, 0.0, 0.5, "rad")?;
+        c.within("ankle_teacher_kp", p.ankle_teacher_kp, 0.0, 100.0, "rad/rad")?;
+        c.within("ankle_teacher_kd", p.ankle_teacher_kd, 0.0, 10.0, "rad s/rad")?;
+        c.within("step_teacher_kp", p.step_teacher_kp, 0.0, 10.0, "m/rad")?;
+        c.within("step_teacher_kd", p.step_teacher_kd, 0.0, 10.0, "m s/rad")?;
+        c.within("critic_sim_s", p.critic_sim_s, 0.0, 36_000.0, "s")?;
+        c.within("critic_sigma_rad", p.critic_sigma_rad, 0.0, 0.5, "rad")?;
+        c.positive("critic_switch_mean_s", p.critic_switch_mean_s, 600.0, "s")?;
+        let c = top.at("learning");
+        let l = &self.learning;
+        c.positive("target_walk_s", l.target_walk_s, 36_000.0, "s")?;
+        if l.target_walk_s < 2.0 * self.gait.ramp_s {
+            return Err(c.error("target_walk_s", format!("must allow the step-length ramp up and down (2 x gait.ramp_s = {} s)", 2.0 * self.gait.ramp_s)));
+        }
+        c.positive("max_sim_hours", l.max_sim_hours, 1000.0, "h")?;
+        c.count("average_episodes", l.average_episodes as u64, 1, 100_000)?;
+        c.positive("checkpoint_every_sim_s", l.checkpoint_every_sim_s, 1e6, "s")?;
+        if !self.any_guardian_or_learning() {
+            return Err(top.error("posture.enabled", "every peripheral controller is switched off and the CPG cannot learn (cpg.alpha = 0): nothing would learn"));
+        }
+        top.why(self, &self.why)
+    }
+
+    /// Sum of the weights of the enabled critics.
+    pub fn critic_weight_total(&self) -> f64 {
+        let mut total = 0.0;
+        if self.posture.enabled {
+            total += self.critic.posture;
+        }
+        if self.height.enabled {
+            total += self.critic.height;
+        }
+        if self.energy.enabled {
+            total += self.critic.energy;
+        }
+        if self.step.enabled {
+            total += self.critic.step;
+        }
+        total
+    }
+
+    fn any_guardian_or_learning(&self) -> bool {
+        let guardians = self.posture.enabled || self.height.enabled || self.step.enabled || self.energy.enabled || self.bang_bang.enabled;
+        let supervised = self.cpg.learn_from_guardians == GuardianLearning::Supervised && self.cpg.supervised_alpha > 0.0;
+        guardians && (self.cpg.alpha > 0.0 || supervised || self.posture.alpha > 0.0 || self.height.alpha > 0.0)
+    }
+}
+
+fn size_ok(c: &Check, size: &CmacSize, inputs: usize) -> Result<(), ScenarioError> {
+    if size.resolutions.len() != inputs {
+        return Err(c.error("resolutions", format!("has {} entries: this CMAC has {inputs} inputs", size.resolutions.len())));
+    }
+    for (i, r) in size.resolutions.iter().enumerate() {
+        c.count(&format!("resolutions[{i}]"), *r as u64, 1, 10_000)?;
+    }
+    c.count("layers", size.layers as u64, 1, 32)
+}
+
+fn critic_ok(c: &Check, critic: &CriticParams, inputs: usize) -> Result<(), ScenarioError> {
+    size_ok(&c.at("size"), &critic.size, inputs)?;
+    c.within("gamma", critic.gamma, 0.0, 1.0, "")?;
+    c.positive("beta", critic.beta, 1.0, "")
+}

@@ -1,0 +1,596 @@
+//! A robot emulator (issue 6 part 4): it answers the wire protocol exactly as PROTOCOL.md says
+//! the robot's firmware does, with `biped_sim::Simulator` in place of the hardware.
+//!
+//! Each `TARGETS` packet advances the simulation one control period and is answered with the
+//! state at its end; nothing else advances it, so the emulator never depends on the wall
+//! clock, except for its watchdog (torque off after `watchdog_ms` without a valid command,
+//! as on the robot). `STAND_UP` resets the simulation to standing and reports the dead time a
+//! human restart would have taken (section 4.3: the restarts added about 3 hours to 3 hours
+//! of walking), without waiting for it.
+//!
+//! The emulated robot may differ from the learner's model through `SimParams.imperfections`
+//! (encoder noise, latency, backlash, asymmetry, bending cart bars). For testing the link,
+//! `fault_rate` corrupts (one bit flipped), drops or delays each byte sent or received with
+//! that probability, drawn from a seeded ChaCha8 generator.
+//!
+//! PID gains (`GAINS`) are checked, recorded and acknowledged, but the simulated PID loops keep
+//! the gains of the emulator's `RobotParams`: `biped_sim::Simulator` offers no way to change
+//! them. `EmulatorStats::gains_differing` counts gains that differ from those.
+
+use crate::error::HwError;
+use crate::frame::Decoder;
+use crate::message::{
+    current_to_wire, energy_to_wire, kind, AckResult, HelloReply, HostMessage, ProtocolError,
+    RobotMessage, StateReport, WireGains, MAX_MODEL_NAME, PROTOCOL_VERSION,
+};
+use crate::port::{Port, Received};
+use crate::safety::TargetFilter;
+use biped_robot::kinematics::angle_from_count;
+use biped_robot::{
+    joint_at, Check, JointTargets, Readings, Robot, RobotParams, SimParams, Status, ENCODERS,
+    LEG_JOINTS,
+};
+use biped_sim::Simulator;
+use rand::{RngExt, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+use serde::Serialize;
+use std::io;
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::time::{Duration, Instant};
+
+/// How often the run loop looks at its watchdog and the stop flag while the line is quiet.
+const POLL_INTERVAL: Duration = Duration::from_millis(2);
+
+/// Settings of the emulator. The defaults are those of PROTOCOL.md.
+#[derive(Debug, Clone, PartialEq)]
+pub struct EmulatorOptions {
+    /// Torque off after this long without a valid command while torque is on (100 ms: ten
+    /// control periods, short enough that a robot whose host died falls limp at once).
+    pub watchdog_ms: u16,
+    /// Mean dead time of a restart by a human (30 s to notice the fall, lift the robot, set its
+    /// feet and hands and press Enter; the paper's 3 hours of dead time over its hardware run).
+    pub restart_dead_time_s: f64,
+    /// Each restart's dead time is the mean times a factor uniform in [1 - spread, 1 + spread].
+    pub restart_dead_time_spread: f64,
+    /// Probability that each byte sent or received is corrupted, dropped or delayed.
+    pub fault_rate: f64,
+    /// A delayed byte waits between 1 ms and this long.
+    pub max_fault_delay_ms: u64,
+}
+
+impl Default for EmulatorOptions {
+    fn default() -> Self {
+        EmulatorOptions {
+            watchdog_ms: 100,
+            restart_dead_time_s: 30.0,
+            restart_dead_time_spread: 0.5,
+            fault_rate: 0.0,
+            max_fault_delay_ms: 5,
+        }
+    }
+}
+
+/// What the emulator has seen and done.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize)]
+pub struct EmulatorStats {
+    /// Frames from the host whose CRC checked.
+    pub frames_received: u64,
+    pub frames_sent: u64,
+    pub crc_errors: u64,
+    pub bad_headers: u64,
+    pub resyncs: u64,
+    pub bytes_discarded: u64,
+    /// Frames with a good CRC but an invalid payload (answered `ACK invalid`).
+    pub invalid_commands: u64,
+    /// Frames of a type this robot does not know (answered `ACK unsupported`).
+    pub unsupported_commands: u64,
+    /// `TARGETS` packets, each one control period of simulation.
+    pub control_periods: u64,
+    /// Target counts beyond the robot's own joint limits, clamped by the robot (the host's
+    /// filter should make this zero).
+    pub targets_out_of_limits: u64,
+    pub pings: u64,
+    pub stand_ups: u64,
+    pub torque_on_commands: u64,
+    pub torque_off_commands: u64,
+    pub gains_received: u64,
+    /// Gains received that differ from the emulated robot's own (they are not applied).
+    pub gains_differing: u64,
+    pub watchdog_trips: u64,
+    /// Times the simulation diverged (reported as a fault until the next stand-up).
+    pub faults: u64,
+    pub bytes_corrupted: u64,
+    pub bytes_dropped: u64,
+    pub bytes_delayed: u64,
+}
+
+/// Why `run` returned.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Ended {
+    /// The host closed its end of the link.
+    HostHungUp,
+    /// The stop flag was set (Ctrl-C).
+    Stopped,
+}
+
+/// The outcome of `run`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct EmulatorReport {
+    pub ended: Ended,
+    pub stats: EmulatorStats,
+    /// Whether the emulated robot's torque was on at the end (the host should leave it off).
+    pub torque_on: bool,
+}
+
+/// The emulated robot: protocol engine, simulation and fault injection.
+pub struct Emulator {
+    robot: RobotParams,
+    options: EmulatorOptions,
+    sim: Simulator,
+    /// Start seeds of stand-ups and dead-time factors.
+    seeds: ChaCha8Rng,
+    /// Byte faults, on a stream of their own so that faults do not change the physics.
+    faults: ChaCha8Rng,
+    decoder: Decoder,
+    lower_counts: [i32; LEG_JOINTS],
+    upper_counts: [i32; LEG_JOINTS],
+    torque_on: bool,
+    watchdog_tripped: bool,
+    fault: bool,
+    last_command: Option<Instant>,
+    clock_us: u64,
+    period_us: u64,
+    energy_since_report_j: f64,
+    last: Readings,
+    gains: [Option<WireGains>; LEG_JOINTS],
+    stats: EmulatorStats,
+}
+
+impl Emulator {
+    /// An emulator with the default options and the given byte fault rate.
+    pub fn new(
+        robot: RobotParams,
+        sim: SimParams,
+        seed: u64,
+        fault_rate: f64,
+    ) -> Result<Emulator, HwError> {
+        Emulator::with_options(
+            robot,
+            sim,
+            seed,
+            EmulatorOptions {
+                fault_rate,
+                ..EmulatorOptions::default()
+            },
+        )
+    }
+
+    pub fn with_options(
+        robot: RobotParams,
+        sim: SimParams,
+        seed: u64,
+        options: EmulatorOptions,
+    ) -> Result<Emulator, HwError> {
+        let check = Check::new("emulator");
+        robot.validate(&check.at("robot"))?;
+        sim.validate(&check.at("sim"), robot.control_period_s, robot.pid_period_s)?;
+        let bad =
+            |field: &str, problem: String| HwError::Emulator(format!("option `{field}` {problem}"));
+        if !(0.0..=1.0).contains(&options.fault_rate) {
+            return Err(bad(
+                "fault_rate",
+                format!("= {}: must be a probability in [0, 1]", options.fault_rate),
+            ));
+        }
+        if options.watchdog_ms == 0 {
+            return Err(bad("watchdog_ms", "= 0: must be at least 1 ms".into()));
+        }
+        if !(options.restart_dead_time_s.is_finite()
+            && options.restart_dead_time_s >= 0.0
+            && options.restart_dead_time_s < 3600.0)
+        {
+            return Err(bad(
+                "restart_dead_time_s",
+                format!("= {}: must be in [0, 3600) s", options.restart_dead_time_s),
+            ));
+        }
+        if !(0.0..=1.0).contains(&options.restart_dead_time_spread) {
+            return Err(bad(
+                "restart_dead_time_spread",
+                format!("= {}: must be in [0, 1]", options.restart_dead_time_spread),
+            ));
+        }
+        if options.max_fault_delay_ms == 0 || options.max_fault_delay_ms > 1000 {
+            return Err(bad(
+                "max_fault_delay_ms",
+                format!("= {}: must be in [1, 1000] ms", options.max_fault_delay_ms),
+            ));
+        }
+        if robot.model.len() > MAX_MODEL_NAME {
+            return Err(bad(
+                "robot.model",
+                format!(
+                    "is {} bytes: the handshake carries at most {MAX_MODEL_NAME}",
+                    robot.model.len()
+                ),
+            ));
+        }
+        // The robot's own limits in counts, computed as the host's filter does: the firmware
+        // clamps too and never trusts the host.
+        let (lower_counts, upper_counts) =
+            TargetFilter::new(&robot, robot.encoder_resolution_rad())?.limits_counts();
+        let mut seeds = ChaCha8Rng::seed_from_u64(seed);
+        let mut faults = ChaCha8Rng::seed_from_u64(seed);
+        faults.set_stream(1);
+        let mut simulator = Simulator::new(robot.clone(), sim, seed)
+            .map_err(|e| HwError::Emulator(e.to_string()))?;
+        let first = simulator
+            .reset(Some(seeds.random()))
+            .map_err(|e| HwError::Emulator(e.to_string()))?;
+        // A robot boots with its motors unpowered.
+        simulator
+            .set_torque(false)
+            .map_err(|e| HwError::Emulator(e.to_string()))?;
+        let period_us = (robot.control_period_s * 1e6).round() as u64;
+        Ok(Emulator {
+            robot,
+            options,
+            sim: simulator,
+            seeds,
+            faults,
+            decoder: Decoder::new(),
+            lower_counts,
+            upper_counts,
+            torque_on: false,
+            watchdog_tripped: false,
+            fault: false,
+            last_command: None,
+            clock_us: 0,
+            period_us,
+            energy_since_report_j: 0.0,
+            last: first.readings,
+            gains: [None; LEG_JOINTS],
+            stats: EmulatorStats::default(),
+        })
+    }
+
+    pub fn stats(&self) -> EmulatorStats {
+        let d = self.decoder.stats();
+        EmulatorStats {
+            crc_errors: d.crc_errors,
+            bad_headers: d.bad_headers,
+            resyncs: d.resyncs,
+            bytes_discarded: d.bytes_discarded,
+            ..self.stats
+        }
+    }
+
+    pub fn status(&self) -> Status {
+        Status {
+            torque_on: self.torque_on,
+            fault: self.fault,
+            watchdog_tripped: self.watchdog_tripped,
+            estop: false,
+        }
+    }
+
+    /// The simulation behind the emulator (its ground truth is for tests and evaluation).
+    pub fn simulator(&self) -> &Simulator {
+        &self.sim
+    }
+
+    /// The gains last received for each leg joint.
+    pub fn gains_received(&self) -> [Option<WireGains>; LEG_JOINTS] {
+        self.gains
+    }
+
+    /// The protocol engine without I/O or byte faults: take bytes from the host, return the
+    /// bytes of the replies. `now` drives the watchdog.
+    pub fn process(&mut self, bytes: &[u8], now: Instant) -> Vec<u8> {
+        self.decoder.push(bytes);
+        let mut out = Vec::new();
+        while let Some(frame) = self.decoder.next_frame() {
+            self.stats.frames_received += 1;
+            self.poll_watchdog(now);
+            let reply = match HostMessage::decode(&frame) {
+                Ok(msg) => {
+                    self.last_command = Some(now);
+                    self.handle(msg, now)
+                }
+                Err(ProtocolError::UnknownType { kind }) => {
+                    self.stats.unsupported_commands += 1;
+                    RobotMessage::Ack {
+                        acked_kind: kind,
+                        result: AckResult::Unsupported,
+                    }
+                }
+                Err(_) => {
+                    self.stats.invalid_commands += 1;
+                    RobotMessage::Ack {
+                        acked_kind: frame.kind,
+                        result: AckResult::Invalid,
+                    }
+                }
+            };
+            // Our replies are all within the protocol's sizes (the model name was checked in
+            // `new`), so encoding cannot fail; if it somehow did, no reply is the safe answer.
+            if let Ok(bytes) = reply.encode(frame.seq) {
+                out.extend_from_slice(&bytes);
+                self.stats.frames_sent += 1;
+            }
+        }
+        out
+    }
+
+    /// Switch torque off if it is on and no valid command came for `watchdog_ms`.
+    pub fn poll_watchdog(&mut self, now: Instant) {
+        let limit = Duration::from_millis(self.options.watchdog_ms as u64);
+        if let (true, Some(last)) = (self.torque_on, self.last_command) {
+            if now.saturating_duration_since(last) > limit {
+                self.set_torque(false);
+                self.watchdog_tripped = true;
+                self.stats.watchdog_trips += 1;
+            }
+        }
+    }
+
+    fn set_torque(&mut self, on: bool) {
+        self.torque_on = on;
+        // The simulator's set_torque cannot fail.
+        let _ = self.sim.set_torque(on);
+    }
+
+    fn handle(&mut self, msg: HostMessage, now: Instant) -> RobotMessage {
+        match msg {
+            // The version check is the host's: we state ours and it decides.
+            HostMessage::Hello { .. } => RobotMessage::HelloReply(HelloReply {
+                version: PROTOCOL_VERSION,
+                encoder_counts_per_rev: self.robot.encoder_counts_per_rev,
+                leg_joints: LEG_JOINTS as u8,
+                encoders: ENCODERS as u8,
+                watchdog_ms: self.options.watchdog_ms,
+                model: self.robot.model.clone(),
+            }),
+            HostMessage::Targets { counts } => {
+                self.advance(&counts);
+                RobotMessage::State(self.report())
+            }
+            HostMessage::Ping => {
+                self.stats.pings += 1;
+                RobotMessage::State(self.report())
+            }
+            HostMessage::Gains { joint, gains } => {
+                self.stats.gains_received += 1;
+                let own = WireGains::from_params(&self.robot.joint(joint_at(joint as usize).1).pid);
+                if own != gains {
+                    self.stats.gains_differing += 1;
+                }
+                self.gains[joint as usize] = Some(gains);
+                RobotMessage::Ack {
+                    acked_kind: kind::GAINS,
+                    result: AckResult::Ok,
+                }
+            }
+            HostMessage::Torque { on } => {
+                if on {
+                    self.stats.torque_on_commands += 1;
+                    if self.fault {
+                        return RobotMessage::Ack {
+                            acked_kind: kind::TORQUE,
+                            result: AckResult::Refused,
+                        };
+                    }
+                    self.watchdog_tripped = false;
+                    self.last_command = Some(now);
+                } else {
+                    self.stats.torque_off_commands += 1;
+                }
+                self.set_torque(on);
+                RobotMessage::Ack {
+                    acked_kind: kind::TORQUE,
+                    result: AckResult::Ok,
+                }
+            }
+            HostMessage::StandUp { seed } => self.stand_up(seed),
+        }
+    }
+
+    /// One control period with these targets (clamped to the robot's own limits).
+    fn advance(&mut self, counts: &[i32; LEG_JOINTS]) {
+        let cpr = self.robot.encoder_counts_per_rev;
+        let mut targets: JointTargets = [0.0; LEG_JOINTS];
+        for (i, target) in targets.iter_mut().enumerate() {
+            let c = counts[i].clamp(self.lower_counts[i], self.upper_counts[i]);
+            if c != counts[i] {
+                self.stats.targets_out_of_limits += 1;
+            }
+            *target = angle_from_count(c, cpr);
+        }
+        self.stats.control_periods += 1;
+        self.clock_us += self.period_us;
+        if self.fault {
+            // Diverged physics is not stepped again; the robot reports its fault until a
+            // stand-up rebuilds it.
+            return;
+        }
+        match self.sim.step(&targets) {
+            Ok(r) => {
+                self.energy_since_report_j += r.energy_j;
+                self.last = r;
+            }
+            Err(_) => {
+                self.fault = true;
+                self.stats.faults += 1;
+                self.set_torque(false);
+            }
+        }
+    }
+
+    fn report(&mut self) -> StateReport {
+        let currents = if self.torque_on {
+            self.last.motor_current_a
+        } else {
+            [0.0; LEG_JOINTS]
+        };
+        let s = StateReport {
+            // The wire's clock wraps at 2^32 us; the truncation is that wrap.
+            time_us: self.clock_us as u32,
+            encoder_counts: self.last.encoder_counts,
+            motor_current_10ma: currents.map(current_to_wire),
+            energy_uj: energy_to_wire(self.energy_since_report_j),
+            status: self.status(),
+        };
+        self.energy_since_report_j = 0.0;
+        s
+    }
+
+    fn stand_up(&mut self, seed: Option<u64>) -> RobotMessage {
+        let seed = seed.unwrap_or_else(|| self.seeds.random());
+        match self.sim.reset(Some(seed)) {
+            Ok(r) => {
+                self.last = r.readings;
+                self.fault = false;
+            }
+            Err(_) => {
+                self.fault = true;
+                self.stats.faults += 1;
+            }
+        }
+        // The simulator comes back with torque on; the robot keeps the host's setting.
+        let on = self.torque_on && !self.fault;
+        self.set_torque(on);
+        self.energy_since_report_j = 0.0;
+        let spread = self.options.restart_dead_time_spread;
+        let factor = if spread > 0.0 {
+            self.seeds.random_range(1.0 - spread..=1.0 + spread)
+        } else {
+            1.0
+        };
+        let dead_time_ms = (self.options.restart_dead_time_s * factor * 1000.0).round() as u32;
+        self.clock_us += dead_time_ms as u64 * 1000;
+        self.stats.stand_ups += 1;
+        RobotMessage::StoodUp { dead_time_ms }
+    }
+
+    /// Serve `port` until the host hangs up or `stop` is set.
+    pub fn run(
+        &mut self,
+        port: &mut dyn Port,
+        stop: &AtomicBool,
+    ) -> Result<EmulatorReport, HwError> {
+        let mut buf = [0u8; 256];
+        let ended = loop {
+            if stop.load(Ordering::SeqCst) {
+                break Ended::Stopped;
+            }
+            self.poll_watchdog(Instant::now());
+            let n = match port.read_some(&mut buf, POLL_INTERVAL) {
+                Ok(Received::Bytes(n)) => n.min(buf.len()),
+                Ok(Received::TimedOut) => continue,
+                Ok(Received::HungUp) => break Ended::HostHungUp,
+                Err(e) => {
+                    return Err(HwError::Io {
+                        port: port.name().to_string(),
+                        what: "read from the host".into(),
+                        source: e,
+                    })
+                }
+            };
+            match self.receive(port, &buf[..n]) {
+                Ok(()) => {}
+                Err(e) if is_hang_up(&e) => break Ended::HostHungUp,
+                Err(e) => {
+                    return Err(HwError::Io {
+                        port: port.name().to_string(),
+                        what: "write to the host".into(),
+                        source: e,
+                    })
+                }
+            }
+        };
+        Ok(EmulatorReport {
+            ended,
+            stats: self.stats(),
+            torque_on: self.torque_on,
+        })
+    }
+
+    /// Draw the fate of one byte on the line.
+    fn byte_fault(&mut self) -> Option<ByteFault> {
+        let p = self.options.fault_rate;
+        if p <= 0.0 || !self.faults.random_bool(p) {
+            return None;
+        }
+        Some(match self.faults.random_range(0..3u8) {
+            0 => ByteFault::Flip(1 << self.faults.random_range(0..8u8)),
+            1 => ByteFault::Drop,
+            _ => ByteFault::Delay(Duration::from_millis(
+                self.faults
+                    .random_range(1..=self.options.max_fault_delay_ms),
+            )),
+        })
+    }
+
+    /// Bytes from the host, through the fault injector, into the protocol engine; replies out.
+    fn receive(&mut self, port: &mut dyn Port, bytes: &[u8]) -> io::Result<()> {
+        let mut chunk = Vec::with_capacity(bytes.len());
+        for &b in bytes {
+            match self.byte_fault() {
+                None => chunk.push(b),
+                Some(ByteFault::Flip(mask)) => {
+                    self.stats.bytes_corrupted += 1;
+                    chunk.push(b ^ mask);
+                }
+                Some(ByteFault::Drop) => self.stats.bytes_dropped += 1,
+                Some(ByteFault::Delay(d)) => {
+                    // What came before the stalled byte is handled before the stall.
+                    self.stats.bytes_delayed += 1;
+                    let reply = self.process(&chunk, Instant::now());
+                    self.send(port, &reply)?;
+                    chunk.clear();
+                    std::thread::sleep(d);
+                    chunk.push(b);
+                }
+            }
+        }
+        let reply = self.process(&chunk, Instant::now());
+        self.send(port, &reply)
+    }
+
+    /// Reply bytes through the fault injector onto the line.
+    fn send(&mut self, port: &mut dyn Port, bytes: &[u8]) -> io::Result<()> {
+        if bytes.is_empty() {
+            return Ok(());
+        }
+        let mut chunk = Vec::with_capacity(bytes.len());
+        for &b in bytes {
+            match self.byte_fault() {
+                None => chunk.push(b),
+                Some(ByteFault::Flip(mask)) => {
+                    self.stats.bytes_corrupted += 1;
+                    chunk.push(b ^ mask);
+                }
+                Some(ByteFault::Drop) => self.stats.bytes_dropped += 1,
+                Some(ByteFault::Delay(d)) => {
+                    self.stats.bytes_delayed += 1;
+                    port.write_all(&chunk)?;
+                    chunk.clear();
+                    std::thread::sleep(d);
+                    chunk.push(b);
+                }
+            }
+        }
+        port.write_all(&chunk)
+    }
+}
+
+#[derive(Debug, Clone, Copy)]
+enum ByteFault {
+    Flip(u8),
+    Drop,
+    Delay(Duration),
+}
+
+fn is_hang_up(e: &io::Error) -> bool {
+    e.kind() == io::ErrorKind::BrokenPipe || e.raw_os_error() == Some(libc::EIO)
+}

@@ -1,0 +1,246 @@
+//! Command-line flags (clap). Every value is checked here or by the scenario's validation
+//! before anything runs or anything is written.
+
+use clap::{Args, Parser, Subcommand, ValueEnum};
+use std::path::PathBuf;
+
+#[derive(Parser, Debug)]
+#[command(
+    name = "biped",
+    version,
+    about = "A seven-link biped learns to walk by reinforcement learning (Benbrahim & Franklin 1997)",
+    long_about = "A seven-link biped robot pushing a cart learns to walk by reinforcement learning, \
+as in Benbrahim & Franklin, \"Biped dynamic walking using reinforcement learning\" (1997): \
+a CMAC central pattern generator, constraint guardians (posture, body height, step obstacles, \
+energy), a Gaussian actor and TD critics with Self-Scaling Reinforcement.\n\n\
+Start with `biped learn --sim`: it pre-trains, learns in the rapier2d simulator until one \
+walk lasts 80 s, and writes the learning curve, a checkpoint and a summary. Then \
+`biped eval --checkpoint <DIR>/checkpoint.json` walks the learned controller and draws the walk.\n\n\
+Every command runs the embedded paper scenario unless given --scenario FILE \
+(see scenarios/ for the file format; `biped scenario` prints the default)."
+)]
+pub struct Cli {
+    /// Print no progress bars.
+    #[arg(long, global = true)]
+    pub quiet: bool,
+    #[command(subcommand)]
+    pub command: Command,
+}
+
+#[derive(Subcommand, Debug)]
+pub enum Command {
+    /// Run the simulated robot under a fixed controller (stand or sway) and record it.
+    Sim(SimArgs),
+    /// Pre-train the CPG, the posture CMAC and the critics (section 4.1) and save a checkpoint.
+    Pretrain(PretrainArgs),
+    /// Learn to walk, in simulation (--sim) or on a robot over a serial port (--hw PORT).
+    Learn(LearnArgs),
+    /// Walk a learned controller with learning off and draw and measure the walk.
+    Eval(EvalArgs),
+    /// Regenerate the paper's algorithm figures (25, 26, 27, and 11 from the scenario) as CSV and PNG.
+    Figures(FiguresArgs),
+    /// Emulate a robot behind a pseudo-terminal: prints the port path, then serves the wire protocol.
+    Emulate(EmulateArgs),
+    /// Run the ablations (no pre-training, no guardian, SRV instead of SSR) over seeds and write a table.
+    Ablate(AblateArgs),
+    /// Measure how long learning takes (wall and simulated time) over seeds.
+    Bench(BenchArgs),
+    /// Print the embedded default scenario (to start a new scenario file from).
+    Scenario(ScenarioArgs),
+}
+
+/// Flags every command that runs a scenario shares.
+#[derive(Args, Debug, Clone)]
+pub struct Common {
+    /// Scenario file (JSON). Default: the embedded scenarios/paper.json.
+    #[arg(long, value_name = "FILE")]
+    pub scenario: Option<PathBuf>,
+    /// Random seed. Default: the scenario's seed.
+    #[arg(long)]
+    pub seed: Option<u64>,
+    /// Output directory. Default: results/runs/<command>-<scenario>-seed<N>.
+    #[arg(long, value_name = "DIR")]
+    pub out: Option<PathBuf>,
+}
+
+#[derive(ValueEnum, Debug, Clone, Copy, PartialEq, Eq)]
+pub enum FixedController {
+    /// Hold the standing pose.
+    Stand,
+    /// Move the joints in slow sinusoids within their limits.
+    Sway,
+}
+
+#[derive(Args, Debug)]
+pub struct SimArgs {
+    #[command(flatten)]
+    pub common: Common,
+    #[arg(long, value_enum, default_value = "stand")]
+    pub controller: FixedController,
+    /// Simulated seconds to run (the run stops early at a failure).
+    #[arg(long, default_value = "10", value_parser = parse_duration)]
+    pub duration: f64,
+    /// Switch the motors off (the robot should fall).
+    #[arg(long)]
+    pub motors_off: bool,
+}
+
+#[derive(Args, Debug)]
+pub struct PretrainArgs {
+    #[command(flatten)]
+    pub common: Common,
+}
+
+#[derive(Args, Debug)]
+pub struct LearnArgs {
+    #[command(flatten)]
+    pub common: Common,
+    /// Learn in the simulator.
+    #[arg(long, conflicts_with = "hw", required_unless_present = "hw")]
+    pub sim: bool,
+    /// Learn on a robot at this serial port (e.g. /dev/ttyUSB0, or the path `biped emulate` printed).
+    #[arg(long, value_name = "PORT")]
+    pub hw: Option<PathBuf>,
+    /// Start from this checkpoint instead of pre-training.
+    #[arg(long, value_name = "CHECKPOINT")]
+    pub from: Option<PathBuf>,
+    /// Stop after this many simulated hours of walking (default: the scenario's limit).
+    #[arg(long, value_name = "H", value_parser = parse_hours)]
+    pub max_sim_hours: Option<f64>,
+    /// Hardware: stop after this many hours of walking.
+    #[arg(long, value_name = "H", value_parser = parse_hours)]
+    pub max_hours: Option<f64>,
+    /// Hardware: the robot stands itself up after a fall (the emulator does); no operator prompt.
+    #[arg(long)]
+    pub auto_reset: bool,
+    /// Hardware: serial baud rate.
+    #[arg(long, default_value = "115200")]
+    pub baud: u32,
+    /// Hardware: step as fast as the robot answers instead of in real time (emulator only).
+    #[arg(long)]
+    pub no_pacing: bool,
+}
+
+#[derive(Args, Debug)]
+pub struct EvalArgs {
+    /// The checkpoint to walk (its scenario is used unless --scenario is given).
+    #[arg(long, value_name = "FILE")]
+    pub checkpoint: PathBuf,
+    #[command(flatten)]
+    pub common: Common,
+    /// Length of the walk, simulated seconds (the step length ramps up at the start and down
+    /// before the end).
+    #[arg(long, default_value = "80", value_parser = parse_duration)]
+    pub duration: f64,
+    /// Walks to run; the figures and pictures show the first, the summary gives every walk's
+    /// length and their average.
+    #[arg(long, default_value = "1", value_parser = clap::value_parser!(u32).range(1..=10_000))]
+    pub episodes: u32,
+    /// Evaluate on the robot at this serial port instead of the simulator.
+    #[arg(long, value_name = "PORT")]
+    pub hw: Option<PathBuf>,
+    /// Hardware: serial baud rate.
+    #[arg(long, default_value = "115200")]
+    pub baud: u32,
+    /// Hardware: step as fast as the robot answers (emulator only).
+    #[arg(long)]
+    pub no_pacing: bool,
+    /// Hardware: the robot stands itself up (the emulator does).
+    #[arg(long)]
+    pub auto_reset: bool,
+    /// Draw no pictures (chronophotograph, GIF).
+    #[arg(long)]
+    pub no_pictures: bool,
+}
+
+#[derive(Args, Debug)]
+pub struct FiguresArgs {
+    /// Comma-separated figure numbers: 11, 25, 26, 27.
+    #[arg(long, value_delimiter = ',', default_value = "11,25,26,27")]
+    pub only: Vec<u32>,
+    #[command(flatten)]
+    pub common: Common,
+}
+
+#[derive(Args, Debug)]
+pub struct EmulateArgs {
+    /// Scenario of the emulated robot (default: the embedded scenarios/hardware.json).
+    #[arg(long, value_name = "FILE")]
+    pub scenario: Option<PathBuf>,
+    #[arg(long)]
+    pub seed: Option<u64>,
+    /// Probability per byte of corrupting, dropping or delaying it (for testing).
+    #[arg(long, default_value = "0", value_parser = parse_probability)]
+    pub fault_rate: f64,
+}
+
+#[derive(Args, Debug)]
+pub struct AblateArgs {
+    #[command(flatten)]
+    pub common: Common,
+    /// Seeds to run each variant with.
+    #[arg(long, value_delimiter = ',', default_value = "1,2,3,4,5")]
+    pub seeds: Vec<u64>,
+    /// Variants to run (default: all).
+    #[arg(long, value_delimiter = ',')]
+    pub variants: Vec<String>,
+    /// Simulated hours each run may take.
+    #[arg(long, value_parser = parse_hours)]
+    pub max_sim_hours: Option<f64>,
+}
+
+#[derive(Args, Debug)]
+pub struct BenchArgs {
+    #[command(flatten)]
+    pub common: Common,
+    /// Seeds to learn with.
+    #[arg(long, value_delimiter = ',', default_value = "1,2,3,4,5")]
+    pub seeds: Vec<u64>,
+}
+
+#[derive(Args, Debug)]
+pub struct ScenarioArgs {
+    /// Print the embedded hardware-emulator scenario instead of the paper's.
+    #[arg(long)]
+    pub hardware: bool,
+}
+
+fn parse_positive(s: &str, what: &str, max: f64) -> Result<f64, String> {
+    let v: f64 = s.parse().map_err(|_| format!("`{s}` is not a number"))?;
+    if !v.is_finite() || v <= 0.0 || v > max {
+        return Err(format!("{what} must be a finite number in (0, {max}], got {s}"));
+    }
+    Ok(v)
+}
+
+fn parse_duration(s: &str) -> Result<f64, String> {
+    parse_positive(s, "the duration in seconds", 1.0e6)
+}
+
+fn parse_hours(s: &str) -> Result<f64, String> {
+    parse_positive(s, "the number of hours", 1000.0)
+}
+
+fn parse_probability(s: &str) -> Result<f64, String> {
+    let v: f64 = s.parse().map_err(|_| format!("`{s}` is not a number"))?;
+    if !(0.0..=1.0).contains(&v) {
+        return Err(format!("the fault rate must be a probability in [0, 1], got {s}"));
+    }
+    Ok(v)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn durations_must_be_finite_and_positive() {
+        assert!(parse_duration("10").is_ok());
+        assert!(parse_duration("-1").is_err());
+        assert!(parse_duration("NaN").is_err());
+        assert!(parse_duration("inf").is_err());
+        assert!(parse_duration("0").is_err());
+        assert!(parse_probability("0.01").is_ok());
+        assert!(parse_probability("1.5").is_err());
+    }
+}

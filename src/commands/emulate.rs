@@ -1,0 +1,42 @@
+//! `biped emulate`: a robot behind a pseudo-terminal (issue 6). It prints the path of the
+//! robot's end on its first line of stdout, then answers the wire protocol of
+//! crates/hw/PROTOCOL.md exactly as a robot does, with a simulator behind it whose robot is
+//! `scenarios/hardware.json`'s: not the learning simulator's, but one that differs as a real
+//! robot would (masses and lengths off, asymmetry, bending cart bars, backlash, noise,
+//! latency). It runs until the host hangs up or Ctrl-C.
+
+use crate::cli::EmulateArgs;
+use anyhow::{Context, Result};
+use biped_control::Scenario;
+use biped_hw::{open_pty, Emulator, EmulatorOptions, Ended};
+use std::io::Write;
+use std::process::ExitCode;
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::Arc;
+
+pub fn run(args: EmulateArgs, _quiet: bool) -> Result<ExitCode> {
+    let scenario = match &args.scenario {
+        Some(p) => Scenario::load(Some(p))?,
+        None => Scenario::hardware(),
+    };
+    let seed = args.seed.unwrap_or(scenario.seed);
+    let options = EmulatorOptions { fault_rate: args.fault_rate, ..EmulatorOptions::default() };
+    let mut emulator = Emulator::with_options(scenario.robot.clone(), scenario.sim.clone(), seed, options)?;
+    let mut pty = open_pty()?;
+    let stop = Arc::new(AtomicBool::new(false));
+    let flag = stop.clone();
+    ctrlc::set_handler(move || flag.store(true, Ordering::SeqCst)).context("cannot install the Ctrl-C handler")?;
+    {
+        let mut stdout = std::io::stdout().lock();
+        writeln!(stdout, "{}", pty.slave_path())?;
+        stdout.flush()?;
+    }
+    eprintln!("emulating `{}` (scenario {}, seed {seed}, fault rate {}) on {}", scenario.robot.model, scenario.name, args.fault_rate, pty.slave_path());
+    let report = emulator.run(&mut pty, &stop)?;
+    let ended = match report.ended {
+        Ended::HostHungUp => "the host hung up",
+        Ended::Stopped => "stopped",
+    };
+    eprintln!("emulator: {ended}; {}", serde_json::to_string(&report.stats)?);
+    Ok(ExitCode::SUCCESS)
+}

@@ -1,0 +1,301 @@
+//! `biped eval`: walk a learned controller with learning off and sigma = 0 (issue 5), and
+//! measure and draw the walk: the foot positions of Figures 15-18, the body height and
+//! posture of Figures 22-23, the learned joint commands of Figures 19-21, a chronophotograph
+//! and an animated GIF, and a summary of the gait (speed, steps, step length, period, step
+//! height, how much of the weight the legs carry, obstacle hits, posture interventions).
+//!
+//! Gait measurements come from ground truth (the simulator's), not from the learner's
+//! sensors: a touch-down is a foot's vertical ground force rising above 30 % of the robot's
+//! weight after staying below 5 % for at least 50 ms; steps are touch-downs alternating
+//! between the feet; the step length is the forward distance between a touch-down and the
+//! other foot's previous one; the period is the time between touch-downs of the same foot.
+
+use crate::cli::EvalArgs;
+use crate::output::OutDir;
+use anyhow::Result;
+use biped_control::episode::{run_episode, Schedule};
+use biped_control::{Controller, Mode, StepRecord};
+use biped_report::{Dot, Frame, Panel, PictureSpec, PlotSpec, Segment, Table};
+use biped_robot::{joint_index, JointKind, JointTargets, Leg, Readings, Reset, Robot, RobotError, RobotParams};
+use biped_sim::{GroundTruth, Simulator, Skeleton};
+use serde_json::json;
+use std::process::ExitCode;
+
+/// The simulator, recording ground truth after every step and a skeleton every
+/// `skeleton_every` steps (evaluation only: the learner never sees these).
+pub struct RecordingSim {
+    pub sim: Simulator,
+    pub truths: Vec<GroundTruth>,
+    pub skeletons: Vec<(f64, Skeleton)>,
+    skeleton_every: usize,
+    steps: usize,
+}
+
+impl RecordingSim {
+    pub fn new(sim: Simulator, skeleton_every: usize) -> Self {
+        RecordingSim { sim, truths: Vec::new(), skeletons: Vec::new(), skeleton_every: skeleton_every.max(1), steps: 0 }
+    }
+
+    fn record(&mut self) {
+        let truth = self.sim.ground_truth();
+        if self.steps % self.skeleton_every == 0 {
+            self.skeletons.push((truth.time_s, self.sim.skeleton()));
+        }
+        self.truths.push(truth);
+        self.steps += 1;
+    }
+}
+
+impl Robot for RecordingSim {
+    fn params(&self) -> &RobotParams {
+        self.sim.params()
+    }
+    fn reset(&mut self, seed: Option<u64>) -> Result<Reset, RobotError> {
+        let r = self.sim.reset(seed)?;
+        self.truths.clear();
+        self.skeletons.clear();
+        self.steps = 0;
+        self.record();
+        Ok(r)
+    }
+    fn step(&mut self, targets: &JointTargets) -> Result<Readings, RobotError> {
+        let r = self.sim.step(targets)?;
+        self.record();
+        Ok(r)
+    }
+    fn set_torque(&mut self, on: bool) -> Result<(), RobotError> {
+        self.sim.set_torque(on)
+    }
+}
+
+/// Gait figures measured from ground truth.
+#[derive(Debug, Clone, Default, serde::Serialize)]
+pub struct GaitMeasures {
+    pub distance_m: f64,
+    pub mean_speed_m_s: f64,
+    pub steps: u64,
+    pub step_length_m: f64,
+    pub period_s: f64,
+    pub max_step_height_m: f64,
+    pub leg_support_fraction: f64,
+}
+
+/// Measure the gait from the ground truth of a walk (see the module docs).
+pub fn measure_gait(truths: &[GroundTruth], weight_n: f64, walk_s: f64) -> GaitMeasures {
+    let Some(first) = truths.first() else { return GaitMeasures::default() };
+    let last = truths.last().unwrap_or(first);
+    let distance = last.hip_x_m - first.hip_x_m;
+    let dt = if truths.len() > 1 { (last.time_s - first.time_s) / (truths.len() - 1) as f64 } else { 0.01 };
+    let quiet_needed = (0.05 / dt).ceil() as usize;
+    let mut below = [0usize; 2];
+    let mut touchdowns: Vec<(usize, f64, f64)> = Vec::new();
+    let mut max_height = 0.0f64;
+    let mut support = 0.0;
+    for t in truths {
+        for leg in 0..2 {
+            let f = t.foot_normal_force_n[leg];
+            if f < 0.05 * weight_n {
+                below[leg] += 1;
+                max_height = max_height.max(t.soles[leg].y_m);
+            } else {
+                if f > 0.3 * weight_n && below[leg] >= quiet_needed {
+                    touchdowns.push((leg, t.time_s, t.soles[leg].x_m));
+                }
+                if f > 0.3 * weight_n {
+                    below[leg] = 0;
+                }
+            }
+        }
+        support += (t.foot_normal_force_n[0] + t.foot_normal_force_n[1]) / weight_n;
+    }
+    let mut steps = 0u64;
+    let mut lengths = Vec::new();
+    let mut last_leg: Option<usize> = None;
+    let mut last_x = [None::<f64>; 2];
+    let mut last_t = [None::<f64>; 2];
+    let mut periods = Vec::new();
+    for &(leg, t, x) in &touchdowns {
+        if last_leg != Some(leg) {
+            steps += 1;
+            if let Some(other_x) = last_x[1 - leg] {
+                lengths.push(x - other_x);
+            }
+        }
+        if let Some(prev) = last_t[leg] {
+            periods.push(t - prev);
+        }
+        last_leg = Some(leg);
+        last_x[leg] = Some(x);
+        last_t[leg] = Some(t);
+    }
+    let mean = |v: &[f64]| if v.is_empty() { 0.0 } else { v.iter().sum::<f64>() / v.len() as f64 };
+    GaitMeasures {
+        distance_m: distance,
+        mean_speed_m_s: if walk_s > 0.0 { distance / walk_s } else { 0.0 },
+        steps,
+        step_length_m: mean(&lengths),
+        period_s: mean(&periods),
+        max_step_height_m: max_height,
+        leg_support_fraction: support / truths.len() as f64,
+    }
+}
+
+fn frame(t_s: f64, skeleton: &Skeleton) -> Frame {
+    let color = |name: &str| -> (u8, u8, u8) {
+        if name.starts_with("right") {
+            (200, 40, 40)
+        } else if name.starts_with("left") {
+            (40, 70, 200)
+        } else if name == "cart" {
+            (120, 120, 120)
+        } else {
+            (20, 20, 20)
+        }
+    };
+    let segments = skeleton
+        .segments
+        .iter()
+        .map(|(name, a, b)| Segment { a: (a[0], a[1]), b: (b[0], b[1]), width_px: if *name == "torso" { 5 } else { 3 }, color: color(name) })
+        .collect();
+    let dots = skeleton.wheels.iter().map(|(c, _r)| Dot { at: (c[0], c[1]), radius_px: 6, color: (90, 90, 90) }).collect();
+    Frame { t_s, segments, dots }
+}
+
+pub fn run(args: EvalArgs, quiet: bool) -> Result<ExitCode> {
+    let checkpoint = super::learn::load_checkpoint(&args.checkpoint)?;
+    if args.hw.is_some() {
+        return super::learn_hw::eval(args, checkpoint, quiet);
+    }
+    let scenario = super::learn::scenario_for(&checkpoint, args.common.scenario.as_deref())?;
+    let seed = args.common.seed.unwrap_or(checkpoint.seed);
+    let out = OutDir::prepare(args.common.out.as_deref(), "eval", &scenario.name, seed)?;
+    out.scenario(&scenario, seed)?;
+    // The controller is the checkpoint's: its architecture and the robot model it believes in.
+    let mut controller = Controller::new(&checkpoint.scenario, checkpoint.seed)?;
+    controller.load(&checkpoint.controller)?;
+    controller.set_mode(Mode::evaluation());
+    let sim = Simulator::new(scenario.robot.clone(), scenario.sim.clone(), seed)?;
+    let mut robot = RecordingSim::new(sim, 10);
+    let g = &checkpoint.scenario.gait;
+    let schedule = Schedule { duration_s: args.duration, step_length_m: g.step_length_m, period_s: g.period_s, ramp_s: g.ramp_s.min(args.duration / 2.0) };
+    let mut records: Vec<StepRecord> = Vec::new();
+    let pb = crate::progress::bar((args.duration / scenario.robot.control_period_s) as u64, "eval [{bar:40}] {pos}/{len} periods {elapsed}", quiet);
+    let summary = run_episode(&mut robot, &mut controller, &schedule, seed, &mut |r, _| {
+        records.push(*r);
+        pb.inc(1);
+    })?;
+    pb.finish_and_clear();
+    let weight = scenario.robot.robot_mass_kg() * scenario.sim.gravity_m_s2;
+    let gait = measure_gait(&robot.truths, weight, summary.walk_s);
+
+    // Figures 15-18 (feet, from encoders, as the paper's hardware plots), 22-23.
+    let mut feet = Table::new(["t_s", "right_x_m", "right_y_m", "left_x_m", "left_y_m"], Vec::new())?;
+    let mut height = Table::new(["t_s", "body_height_m"], Vec::new())?;
+    let threshold = checkpoint.scenario.posture.threshold_rad;
+    let mut posture = Table::new(["t_s", "posture_rad", "minus_threshold_rad"], Vec::new())?;
+    for r in &records {
+        let s = &r.ctx.sensors;
+        feet.push_row(vec![r.ctx.time_s, s.feet[0].x_m, s.feet[0].y_m, s.feet[1].x_m, s.feet[1].y_m])?;
+        height.push_row(vec![r.ctx.time_s, s.body_height_m])?;
+        posture.push_row(vec![r.ctx.time_s, s.posture_rad, -threshold])?;
+    }
+    let pick = |cols: &[&str]| -> Result<Table> {
+        let idx: Vec<usize> = cols.iter().map(|c| feet.column_index(c).expect("known column")).collect();
+        Ok(Table::new(cols.iter().copied(), feet.rows.iter().map(|row| idx.iter().map(|&i| row[i]).collect()).collect())?)
+    };
+    let two = |title: &str, a: &str, b: &str| PlotSpec::new(title, "t (s)", vec![Panel::new("x relative to hip (m)").series(&[a]), Panel::new("height above ground (m)").series(&[b])]);
+    out.figure("fig15", &pick(&["t_s", "right_x_m", "right_y_m"])?, &two("Figure 15: right foot", "right_x_m", "right_y_m"))?;
+    out.figure("fig16", &pick(&["t_s", "left_x_m", "left_y_m"])?, &two("Figure 16: left foot", "left_x_m", "left_y_m"))?;
+    out.figure("fig17", &pick(&["t_s", "right_x_m", "left_x_m"])?, &PlotSpec::new("Figure 17: feet x", "t (s)", vec![Panel::new("x relative to hip (m)")]))?;
+    out.figure("fig18", &pick(&["t_s", "right_y_m", "left_y_m"])?, &PlotSpec::new("Figure 18: feet y", "t (s)", vec![Panel::new("height above ground (m)")]))?;
+    out.figure("fig22", &height, &PlotSpec::new("Figure 22: body height", "t (s)", vec![Panel::new("hip height (m)")]))?;
+    out.figure(
+        "fig23",
+        &posture,
+        &PlotSpec::new("Figure 23: body posture (the -pi/20 line: the posture guardian's threshold)", "t (s)", vec![Panel::new("posture (rad, positive leaning back)").series(&["posture_rad"]).reference_line(-threshold, "-pi/20")]),
+    )?;
+    // Figures 19-21, learned side: the commands issued over one gait period in the middle of
+    // the walk, beside the ideal gait and the CPG's own output.
+    write_learned_commands(&out, &checkpoint.scenario, &records)?;
+
+    if !args.no_pictures && !robot.skeletons.is_empty() {
+        let every = (robot.skeletons.len() / 40).max(1);
+        let chrono: Vec<Frame> = robot.skeletons.iter().step_by(every).map(|(t, s)| frame(*t, s)).collect();
+        let mut spec = PictureSpec::new(format!("biped walk, {} s (every {:.1} s)", summary.walk_s, every as f64 * 0.1));
+        spec.px_per_m = 300.0;
+        if let Some(w) = biped_report::chronophotograph(out.file("walk.png"), &chrono, &spec)? {
+            eprintln!("warning: walk.png has no text: {w}");
+        }
+        let gif_every = (robot.skeletons.len() / biped_report::MAX_GIF_FRAMES).max(1);
+        let frames: Vec<Frame> = robot.skeletons.iter().step_by(gif_every).map(|(t, s)| frame(*t, s)).collect();
+        let delay_ms = (gif_every as f64 * 100.0) as u32;
+        if let Some(w) = biped_report::animation_gif(out.file("walk.gif"), &frames, &PictureSpec::new("biped walk"), delay_ms)? {
+            eprintln!("warning: walk.gif has no text: {w}");
+        }
+    }
+    let fell = summary.failure.is_some();
+    let json = json!({
+        "command": "eval",
+        "checkpoint": args.checkpoint.display().to_string(),
+        "seed": seed,
+        "duration_s": args.duration,
+        "fell": fell,
+        "failure_reason": summary.failure.map(|f| f.as_str()),
+        "walk_seconds": summary.walk_s,
+        "distance_m": gait.distance_m,
+        "mean_speed_m_s": gait.mean_speed_m_s,
+        "steps": gait.steps,
+        "step_length_m": gait.step_length_m,
+        "period_s": gait.period_s,
+        "max_step_height_m": gait.max_step_height_m,
+        "leg_support_fraction": gait.leg_support_fraction,
+        "obstacle_hits": summary.obstacle_hits,
+        "obstacle_hits_per_step": if gait.steps > 0 { summary.obstacle_hits as f64 / gait.steps as f64 } else { 0.0 },
+        "posture_intervention_fraction": summary.posture_periods as f64 / summary.control_periods.max(1) as f64,
+        "energy_j": summary.energy_j,
+    });
+    out.json("summary.json", &json)?;
+    if !quiet {
+        eprintln!(
+            "{} after {:.1} s: {:.2} m at {:.3} m/s, {} steps of {:.3} m; outputs in {}",
+            if fell { "fell" } else { "walked" },
+            summary.walk_s,
+            gait.distance_m,
+            gait.mean_speed_m_s,
+            gait.steps,
+            gait.step_length_m,
+            out.dir().display()
+        );
+    }
+    Ok(if fell { ExitCode::from(1) } else { ExitCode::SUCCESS })
+}
+
+/// The learned side of Figures 19-21: the right leg's commands over one gait period from the
+/// middle of the walk (or the last full period before a fall), with the ideal gait beside.
+fn write_learned_commands(out: &OutDir, scenario: &biped_control::Scenario, records: &[StepRecord]) -> Result<()> {
+    let g = &scenario.gait;
+    let dt = scenario.robot.control_period_s;
+    let per_period = (g.period_s / dt).round() as usize;
+    if records.len() < per_period + 1 {
+        return Ok(());
+    }
+    let mid = records.len() / 2;
+    // Start at a phase-0 period boundary at or before the middle.
+    let mut start = mid.saturating_sub(per_period);
+    while start > 0 && records[start].ctx.phase > dt / g.period_s {
+        start -= 1;
+    }
+    let span = &records[start..(start + per_period).min(records.len())];
+    for (number, kind) in [(19, JointKind::Hip), (20, JointKind::Knee), (21, JointKind::Ankle)] {
+        let name = kind.name();
+        let j = joint_index(Leg::Right, kind);
+        let mut table = Table::new(["t_s".to_string(), format!("ideal_{name}_rad"), format!("learned_{name}_rad"), format!("learned_cpg_{name}_rad")], Vec::new())?;
+        for r in span {
+            let ideal = biped_control::gait::ideal_joints(&scenario.robot, r.ctx.phase, r.ctx.step_length_m, g.step_height_m)?;
+            table.push_row(vec![r.ctx.time_s - span[0].ctx.time_s, ideal[j], r.targets_rad[j], r.ctx.cpg_rad[j]])?;
+        }
+        let spec = PlotSpec::new(format!("Figure {number}: ideal vs learned commands, right {name}"), "t (s)", vec![Panel::new(format!("{name} (rad)"))]);
+        out.figure(&format!("fig{number}"), &table, &spec)?;
+    }
+    Ok(())
+}

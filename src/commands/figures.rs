@@ -1,0 +1,53 @@
+//! `biped figures`: the paper's figures that need no learning run: 25 (SSR's scaled
+//! reinforcement for three ranges), 26 (rmax and rmin converging), 27 (the worked CMAC
+//! example of section 7.1), and 11 (the ideal foot positions of the scenario's gait).
+
+use crate::cli::FiguresArgs;
+use crate::output::OutDir;
+use anyhow::{bail, Result};
+use biped_report::{Panel, PlotSpec, Table};
+use std::process::ExitCode;
+
+pub fn run(args: FiguresArgs, quiet: bool) -> Result<ExitCode> {
+    for n in &args.only {
+        if ![11, 25, 26, 27].contains(n) {
+            bail!("--only: figure {n} is not one this command makes (11, 25, 26, 27; the others come from `biped learn` and `biped eval`)");
+        }
+    }
+    let (scenario, seed) = super::scenario_and_seed(&args.common)?;
+    let out = OutDir::prepare(args.common.out.as_deref(), "figures", &scenario.name, seed)?;
+    for n in &args.only {
+        match n {
+            25 => {
+                let t = biped_learn::figures::fig25();
+                let spec = PlotSpec::new("Figure 25: Self Scaling Reinforcement r_hat(r) for three ranges rmax - rmin", "r", vec![Panel::new("r_hat")]);
+                out.figure("fig25", &Table::new(t.0, t.1)?, &spec)?;
+            }
+            26 => {
+                let t = biped_learn::figures::fig26(2000, seed);
+                let spec = PlotSpec::new("Figure 26: SSR convergence of rmax and rmin", "time step", vec![Panel::new("reinforcement")]);
+                out.figure("fig26", &Table::new(t.0, t.1)?, &spec)?;
+            }
+            27 => {
+                let t = biped_learn::figures::fig27();
+                let spec = PlotSpec::new("Figure 27(b): output of the three-layer CMAC with a03 = a12 = a22 = 1", "x", vec![Panel::new("a(x)")]);
+                out.figure("fig27", &Table::new(t.0, t.1)?, &spec)?;
+            }
+            11 => {
+                let g = &scenario.gait;
+                let (cols, rows) = biped_control::figures::fig11(&scenario.robot, g.step_length_m, g.period_s, g.step_height_m, 240);
+                let spec = PlotSpec::new(
+                    "Figure 11: ideal foot positions",
+                    "t (s)",
+                    vec![Panel::new("x relative to hip (m)").series(&["right_x_m", "left_x_m"]), Panel::new("height above ground (m)").series(&["right_y_m", "left_y_m"])],
+                );
+                out.figure("fig11", &Table::new(cols, rows)?, &spec)?;
+            }
+            _ => unreachable!("checked above"),
+        }
+    }
+    if !quiet {
+        eprintln!("figures written to {}", out.dir().display());
+    }
+    Ok(ExitCode::SUCCESS)
+}

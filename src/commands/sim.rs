@@ -1,0 +1,114 @@
+//! `biped sim`: the simulated robot under a fixed controller (issue 2): hold the standing
+//! pose, or sway the joints slowly, recording every control period.
+
+use crate::cli::{FixedController, SimArgs};
+use crate::output::OutDir;
+use anyhow::Result;
+use biped_report::Table;
+use biped_robot::kinematics::angle_from_count;
+use biped_robot::{joints::encoder_names, Robot, Sensors};
+use biped_sim::{controllers, Simulator};
+use serde_json::json;
+use std::process::ExitCode;
+use std::time::Instant;
+
+pub fn run(args: SimArgs, quiet: bool) -> Result<ExitCode> {
+    let (scenario, seed) = super::scenario_and_seed(&args.common)?;
+    let out = OutDir::prepare(args.common.out.as_deref(), "sim", &scenario.name, seed)?;
+    let robot_params = scenario.robot.clone();
+    let mut sim = Simulator::new(robot_params.clone(), scenario.sim.clone(), seed)?;
+    let reset = sim.reset(Some(seed))?;
+    let standing = sim.current_targets();
+    if args.motors_off {
+        sim.set_torque(false)?;
+    }
+    let dt = sim.control_period_s();
+    let steps = (args.duration / dt).round().max(1.0) as u64;
+    let cpr = robot_params.encoder_counts_per_rev;
+
+    let mut columns = vec!["t_s".to_string()];
+    columns.extend(encoder_names().iter().map(|n| format!("{n}_rad")));
+    columns.extend(
+        [
+            "posture_rad", "body_height_m", "right_foot_x_m", "right_foot_y_m", "left_foot_x_m", "left_foot_y_m", "support_leg_left", "energy_j",
+            "true_posture_rad", "true_hip_x_m", "true_hip_y_m", "true_right_foot_force_n", "true_left_foot_force_n", "true_hand_force_x_n",
+            "true_hand_force_y_n", "true_handle_x_m", "true_handle_y_m", "true_cart_pitch_rad",
+        ]
+        .map(String::from),
+    );
+    let mut table = Table::new(columns, Vec::new())?;
+    let pb = crate::progress::bar(steps, "sim [{bar:40}] {pos}/{len} periods {elapsed}", quiet);
+    let started = Instant::now();
+    let mut readings = reset.readings;
+    let mut fell = None;
+    let (mut max_posture, mut min_height, mut energy) = (0.0f64, f64::INFINITY, 0.0);
+    let mut failure_reason = serde_json::Value::Null;
+    for k in 0..=steps {
+        let sensors = Sensors::from_counts(&robot_params, &readings.encoder_counts);
+        let truth = sim.ground_truth();
+        let mut row = vec![readings.time_s];
+        row.extend(readings.encoder_counts.iter().map(|&c| angle_from_count(c, cpr)));
+        let [r, l] = sensors.feet;
+        row.extend([
+            sensors.posture_rad, sensors.body_height_m, r.x_m, r.y_m, l.x_m, l.y_m, sensors.support_leg.index() as f64, readings.energy_j,
+            truth.posture_rad, truth.hip_x_m, truth.hip_y_m, truth.foot_normal_force_n[0], truth.foot_normal_force_n[1], truth.hand_force_n[0],
+            truth.hand_force_n[1], truth.handle_x_m, truth.handle_y_m, truth.cart_pitch_rad,
+        ]);
+        table.push_row(row)?;
+        max_posture = max_posture.max(sensors.posture_rad.abs());
+        min_height = min_height.min(sensors.body_height_m);
+        energy += readings.energy_j;
+        if let Some(f) = sensors.failure(&robot_params) {
+            fell = Some((f.as_str(), readings.time_s));
+            failure_reason = json!(f.as_str());
+            break;
+        }
+        if k == steps {
+            break;
+        }
+        let t = (k + 1) as f64 * dt;
+        let targets = match args.controller {
+            FixedController::Stand => controllers::stand(&standing),
+            FixedController::Sway => controllers::sway(&standing, t),
+        };
+        match sim.step(&targets) {
+            Ok(r) => readings = r,
+            Err(biped_robot::RobotError::Diverged { time_s, what }) => {
+                fell = Some(("nan", time_s));
+                failure_reason = json!("nan");
+                eprintln!("the simulation diverged at t = {time_s:.3} s: {what}");
+                break;
+            }
+            Err(e) => return Err(e.into()),
+        }
+        pb.inc(1);
+    }
+    pb.finish_and_clear();
+    let wall = started.elapsed().as_secs_f64();
+    let sim_s = readings.time_s;
+    out.csv("trajectory.csv", &table)?;
+    out.scenario(&scenario, seed)?;
+    let summary = json!({
+        "command": "sim",
+        "controller": format!("{:?}", args.controller).to_lowercase(),
+        "motors_off": args.motors_off,
+        "seed": seed,
+        "sim_seconds": sim_s,
+        "wall_seconds": wall,
+        "real_time_factor": if wall > 0.0 { sim_s / wall } else { 0.0 },
+        "fell": fell.is_some(),
+        "failure_reason": failure_reason,
+        "failure_time_s": fell.map(|f| f.1),
+        "max_abs_posture_rad": max_posture,
+        "min_body_height_m": min_height,
+        "energy_j": energy,
+    });
+    out.json("summary.json", &summary)?;
+    if !quiet {
+        match fell {
+            Some((reason, t)) => eprintln!("fell ({reason}) at t = {t:.2} s; outputs in {}", out.dir().display()),
+            None => eprintln!("{sim_s:.1} s simulated in {wall:.2} s; outputs in {}", out.dir().display()),
+        }
+    }
+    Ok(ExitCode::SUCCESS)
+}
