@@ -233,8 +233,18 @@ pub fn run(args: EvalArgs, quiet: bool) -> Result<ExitCode> {
             eprintln!("warning: walk.gif has no text: {w}");
         }
     }
+    // Further walks, for the average walk time (the reality gap on scenarios/hardware.json).
+    let mut walks = vec![summary.walk_s];
+    for episode in 1..args.episodes {
+        let seed_e = biped_control::learning::episode_seed(seed, episode as u64);
+        walks.push(run_episode(&mut robot, &mut controller, &schedule, seed_e, &mut |_, _| {})?.walk_s);
+    }
+    let average_walk = walks.iter().sum::<f64>() / walks.len() as f64;
     let fell = summary.failure.is_some();
     let json = json!({
+        "episodes": walks.len(),
+        "walks_s": walks,
+        "average_walk_s": average_walk,
         "command": "eval",
         "checkpoint": args.checkpoint.display().to_string(),
         "seed": seed,

@@ -248,16 +248,13 @@ impl Controller {
             }
         };
         if self.mode.cpg_learns {
-            self.cpg.learn(&y, r_hat, &self.limits_rad)?;
+            // With supervised learning from the guardians, their corrections are learned by
+            // LMS below, and eq. (1) reinforces only the exploration (y - mu); otherwise eq. (1)
+            // as written, with y - a carrying the corrections too.
+            let mean = self.supervised.map(|_| &self.previous_mean);
+            self.cpg.learn(&y, mean, r_hat, &self.limits_rad)?;
             if let (Some(alpha), true) = (self.supervised, self.previous_guarded) {
-                // EXPERIMENT gates
-                let gate_r = std::env::var("GATE_R").is_ok();
-                let max_p: f64 = std::env::var("GATE_P").ok().and_then(|v| v.parse().ok()).unwrap_or(10.0);
-                let p_abs = ctx.posture_history_rad[1].abs();
-                let scale = if gate_r { r_hat.max(0.0) } else { 1.0 };
-                if p_abs <= max_p && scale > 0.0 {
-                    self.cpg.supervise(&self.previous_mean, alpha * scale, &self.limits_rad)?;
-                }
+                self.cpg.supervise(&self.previous_mean, alpha, &self.limits_rad)?;
             }
         }
         if self.mode.guardians_learn {

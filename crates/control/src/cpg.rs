@@ -67,17 +67,23 @@ impl Cpg {
         Ok(out)
     }
 
-    /// Eq. (1) at the last output: w += alpha r_hat (y - a). A safeguard keeps the outputs
-    /// within `limits_rad`: a joint whose update would carry its output further outside is
-    /// not updated (with a negative r_hat, eq. (1) pushes a away from y, and nothing in the
-    /// rule itself stops it).
-    pub fn learn(&mut self, applied_rad: &[f64; LEG_JOINTS], r_hat: f64, limits_rad: &[[f64; 2]; LEG_JOINTS]) -> Result<(), ControlError> {
+    /// Eq. (1) at the last output: w += alpha r_hat (y - a). With `mean_rad` given (the
+    /// actor's mean, when the guardians' corrections are learned separately by supervision),
+    /// only the exploration part of the action is reinforced: w += alpha r_hat (y - mu).
+    /// A safeguard keeps the outputs within `limits_rad`: a joint whose update would carry
+    /// its output further outside is not updated (with a negative r_hat, eq. (1) pushes a
+    /// away from y, and nothing in the rule itself stops it).
+    pub fn learn(&mut self, applied_rad: &[f64; LEG_JOINTS], mean_rad: Option<&[f64; LEG_JOINTS]>, r_hat: f64, limits_rad: &[[f64; 2]; LEG_JOINTS]) -> Result<(), ControlError> {
         if let Some(act) = &self.pending {
             let mut a = [0.0; LEG_JOINTS];
             self.cmac.output_at(act, &mut a)?;
-            let mut target = *applied_rad;
+            let mut target: [f64; LEG_JOINTS] = match mean_rad {
+                Some(mu) => std::array::from_fn(|j| a[j] + applied_rad[j] - mu[j]),
+                None => *applied_rad,
+            };
+            let wanted = target;
             for j in 0..LEG_JOINTS {
-                let next = a[j] + self.alpha * r_hat * (applied_rad[j] - a[j]);
+                let next = a[j] + self.alpha * r_hat * (wanted[j] - a[j]);
                 let [lo, hi] = limits_rad[j];
                 if (next > hi && next > a[j]) || (next < lo && next < a[j]) {
                     target[j] = a[j];

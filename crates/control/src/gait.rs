@@ -85,3 +85,42 @@ pub fn ideal_joints(params: &RobotParams, phase: f64, step_length_m: f64, step_h
     }
     Ok(joints)
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn robot() -> RobotParams {
+        crate::Scenario::paper().robot
+    }
+
+    #[test]
+    fn figure_11_triangle_waves_and_half_period_lifts() {
+        let (s, h) = (0.1, 0.03);
+        let mut max_y: f64 = 0.0;
+        for i in 0..1000 {
+            let phase = i as f64 / 1000.0;
+            let f = ideal_feet(&robot(), phase, s, h);
+            let (xr, yr) = f.feet_m[0];
+            let (xl, yl) = f.feet_m[1];
+            assert!(xr.abs() <= s / 2.0 + 1e-12 && xl.abs() <= s / 2.0 + 1e-12, "amplitude S/2");
+            if phase < 0.5 {
+                assert_eq!(yr, 0.0, "the right foot supports in the first half");
+            } else {
+                assert_eq!(yl, 0.0, "the left foot supports in the second half");
+            }
+            assert!((xr + xl).abs() < 1e-12, "the feet are half a period apart");
+            max_y = max_y.max(yr);
+        }
+        assert!((max_y - h).abs() < 1e-4, "peak at H: {max_y}");
+    }
+
+    #[test]
+    fn the_leg_is_fully_extended_at_the_end_of_each_step() {
+        let r = robot();
+        let q = ideal_joints(&r, 0.0, 0.1, 0.03).unwrap();
+        assert!(q[1].abs() < 1e-6, "the right knee is straight at touch-down: {}", q[1]);
+        let q = ideal_joints(&r, 0.25, 0.1, 0.03).unwrap();
+        assert!(q[1] < -1e-4, "and bends under the hip, at constant hip height");
+    }
+}

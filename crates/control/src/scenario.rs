@@ -350,6 +350,9 @@ impl Scenario {
         size_ok(&c.at("size"), &self.bang_bang.size, 3)?;
         c.within("hip_action_rad", self.bang_bang.hip_action_rad, 0.0, 0.5, "rad")?;
         c.within("alpha", self.bang_bang.alpha, 0.0, 1.0, "")?;
+        if !self.any_guardian_or_learning() {
+            return Err(top.error("posture.enabled", "every peripheral controller is switched off, or nothing can learn (every learning rate is 0): refused"));
+        }
         let c = top.at("critic");
         for (name, w) in [("posture", self.critic.posture), ("height", self.critic.height), ("energy", self.critic.energy), ("step", self.critic.step)] {
             c.within(name, w, 0.0, 1e3, "")?;
@@ -409,9 +412,6 @@ impl Scenario {
         c.positive("max_sim_hours", l.max_sim_hours, 1000.0, "h")?;
         c.count("average_episodes", l.average_episodes as u64, 1, 100_000)?;
         c.positive("checkpoint_every_sim_s", l.checkpoint_every_sim_s, 1e6, "s")?;
-        if !self.any_guardian_or_learning() {
-            return Err(top.error("posture.enabled", "every peripheral controller is switched off and the CPG cannot learn (cpg.alpha = 0): nothing would learn"));
-        }
         top.why(self, &self.why)
     }
 
@@ -454,4 +454,69 @@ fn critic_ok(c: &Check, critic: &CriticParams, inputs: usize) -> Result<(), Scen
     size_ok(&c.at("size"), &critic.size, inputs)?;
     c.within("gamma", critic.gamma, 0.0, 1.0, "")?;
     c.positive("beta", critic.beta, 1.0, "")
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn edited(edit: impl FnOnce(&mut serde_json::Value)) -> Result<Scenario, ScenarioError> {
+        let mut v: serde_json::Value = serde_json::from_str(PAPER_JSON).unwrap();
+        edit(&mut v);
+        Scenario::from_json("test.json", &v.to_string())
+    }
+
+    #[test]
+    fn the_embedded_scenarios_are_valid() {
+        let paper = Scenario::paper();
+        assert_eq!(paper.name, "paper");
+        assert_eq!(paper.posture.threshold_rad, std::f64::consts::PI / 20.0);
+        assert_eq!(paper.posture.clip_rad, std::f64::consts::PI / 5.0);
+        assert_eq!(paper.posture.size.resolutions, vec![20, 20, 5]);
+        assert_eq!(paper.cpg.size.resolutions, vec![10, 10, 10]);
+        assert_eq!(paper.cpg.size.layers, 4);
+        let hardware = Scenario::hardware();
+        assert_eq!(hardware.robot.model, paper.robot.model, "the emulated robot is an instance of the same design");
+        assert_ne!(hardware.robot, paper.robot, "but not the model itself");
+        assert!(!hardware.sim.imperfections.is_none());
+    }
+
+    #[test]
+    fn an_unknown_field_is_refused_by_name() {
+        let e = edited(|v| v["gait"]["speed"] = 1.0.into()).unwrap_err();
+        assert_eq!(e.file, "test.json");
+        assert_eq!(e.field, "gait.speed");
+    }
+
+    #[test]
+    fn out_of_range_values_name_field_and_range() {
+        let e = edited(|v| v["robot"]["thigh"]["mass_kg"] = (-2.0).into()).unwrap_err();
+        assert_eq!(e.field, "robot.thigh.mass_kg");
+        assert!(e.to_string().contains("allowed range"), "{e}");
+        let e = edited(|v| v["sim"]["physics_dt_s"] = 0.0.into()).unwrap_err();
+        assert_eq!(e.field, "sim.physics_dt_s");
+        let e = edited(|v| v["gait"]["step_length_m"] = 0.5.into()).unwrap_err();
+        assert_eq!(e.field, "gait.step_length_m");
+        let e = edited(|v| v["cpg"]["size"]["resolutions"] = serde_json::json!([10, 10])).unwrap_err();
+        assert_eq!(e.field, "cpg.size.resolutions");
+    }
+
+    #[test]
+    fn switching_off_every_controller_is_refused() {
+        let e = edited(|v| {
+            for g in ["posture", "height", "step", "energy", "bang_bang"] {
+                v[g]["enabled"] = false.into();
+            }
+        })
+        .unwrap_err();
+        assert!(e.to_string().contains("switched off"), "{e}");
+    }
+
+    #[test]
+    fn energy_and_step_stay_under_five_percent_of_the_critic() {
+        assert!(edited(|v| v["critic"]["energy"] = 0.05.into()).is_err());
+        let s = Scenario::paper();
+        let minor = s.critic.energy + s.critic.step;
+        assert!(minor / s.critic_weight_total() < 0.05);
+    }
 }

@@ -187,3 +187,80 @@ impl Sensors {
         }
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    pub(crate) fn params() -> RobotParams {
+        let v: serde_json::Value = serde_json::from_str(include_str!("../../../scenarios/paper.json")).unwrap();
+        serde_json::from_value(v["robot"].clone()).unwrap()
+    }
+
+    #[test]
+    fn inverse_kinematics_inverts_forward_kinematics() {
+        let p = params();
+        for &torso in &[-0.2, 0.0, 0.15] {
+            for &(x, y, pitch) in &[(0.0, -0.8, 0.0), (0.05, -0.84, 0.0), (-0.12, -0.78, 0.1), (0.2, -0.7, -0.2), (0.0, -0.5, 0.0)] {
+                let q = leg_ik(&p, torso, FootPose { x_m: x, y_m: y, pitch_rad: pitch }).unwrap();
+                assert!(q[1] <= 0.0, "the knee bends backwards");
+                let f = leg_fk(&p, torso, q);
+                assert!((f.x_m - x).abs() < 1e-9 && (f.y_m - y).abs() < 1e-9 && (f.pitch_rad - pitch).abs() < 1e-9, "{f:?} vs ({x}, {y}, {pitch})");
+            }
+        }
+    }
+
+    #[test]
+    fn full_extension_and_out_of_reach() {
+        let p = params();
+        let straight = -(p.leg_length_m() + p.foot.ankle_height_m);
+        let q = leg_ik(&p, 0.0, FootPose { x_m: 0.0, y_m: straight, pitch_rad: 0.0 }).unwrap();
+        assert!(q.iter().all(|a| a.abs() < 1e-6), "{q:?}");
+        assert!(leg_ik(&p, 0.0, FootPose { x_m: 0.0, y_m: straight - 0.01, pitch_rad: 0.0 }).is_err());
+    }
+
+    #[test]
+    fn standing_encoders_give_the_standing_body() {
+        let p = params();
+        let (shoulder, hand) = arm_joint_angles(0.0, p.arm.standing_angle_rad);
+        let mut angles = [0.0; ENCODERS];
+        angles[SHOULDER] = shoulder;
+        angles[HAND] = hand;
+        let s = Sensors::from_angles(&p, &angles);
+        assert!(s.posture_rad.abs() < 1e-12);
+        assert!((s.body_height_m - p.standing_hip_height_m()).abs() < 2e-4, "{}", s.body_height_m);
+        for f in s.feet {
+            assert!(f.x_m.abs() < 1e-12 && f.y_m.abs() < 2e-4);
+        }
+        assert!(s.double_support);
+        assert_eq!(s.failure(&p), None);
+    }
+
+    #[test]
+    fn a_leaning_torso_is_seen_and_fails_beyond_pi_over_5() {
+        let p = params();
+        for &lean in &[0.1, -0.1, 0.7] {
+            // Torso leaning by `lean`, arm still reaching the handle.
+            let shoulder_y = p.standing_hip_height_m() + p.torso.length_m * f64::cos(lean);
+            let arm = ((shoulder_y - p.cart.handle_height_m) / p.arm.length_m).acos();
+            let (shoulder, hand) = arm_joint_angles(lean, arm);
+            let mut angles = [0.0; ENCODERS];
+            angles[SHOULDER] = shoulder;
+            angles[HAND] = hand;
+            let s = Sensors::from_angles(&p, &angles);
+            assert!((s.posture_rad - lean).abs() < 1e-12);
+            assert!((s.body_height_m - p.standing_hip_height_m()).abs() < 1e-9);
+            let fails = lean.abs() > p.failure.max_abs_posture_rad;
+            assert_eq!(s.failure(&p).is_some(), fails);
+        }
+    }
+
+    #[test]
+    fn encoder_quantisation_is_to_the_nearest_count() {
+        let res = std::f64::consts::TAU / 2000.0;
+        assert_eq!(count_from_angle(0.4 * res, 2000), 0);
+        assert_eq!(count_from_angle(0.6 * res, 2000), 1);
+        assert_eq!(count_from_angle(-1.6 * res, 2000), -2);
+        assert!((angle_from_count(500, 2000) - std::f64::consts::FRAC_PI_2).abs() < 1e-12);
+    }
+}

@@ -306,3 +306,43 @@ impl RobotParams {
         Ok(())
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn params() -> RobotParams {
+        let v: serde_json::Value = serde_json::from_str(include_str!("../../../scenarios/paper.json")).unwrap();
+        serde_json::from_value(v["robot"].clone()).unwrap()
+    }
+
+    #[test]
+    fn the_paper_robot_is_valid_and_stands_above_the_failure_height() {
+        let p = params();
+        p.validate(&Check::new("paper.json").at("robot")).unwrap();
+        assert!(p.standing_hip_height_m() > p.failure.min_body_height_m + 0.2);
+        assert!(p.torso.mass_kg > 0.5 * p.robot_mass_kg(), "a heavy body and light legs (section 2)");
+        assert_eq!(p.hip.motor.gear_ratio, 50.0);
+        assert_eq!(p.knee.motor.gear_ratio, 27.0);
+        assert_eq!(p.ankle.motor.gear_ratio, 17.0);
+        assert_eq!(p.encoder_counts_per_rev, 2000);
+    }
+
+    #[test]
+    fn bad_values_name_the_field_and_the_range() {
+        let mut p = params();
+        p.torso.mass_kg = -1.0;
+        let e = p.validate(&Check::new("s.json").at("robot")).unwrap_err();
+        assert_eq!(e.field, "robot.torso.mass_kg");
+        assert!(e.problem.contains("(0, 500]"), "{e}");
+        let mut p = params();
+        p.knee.upper_limit_rad = 0.1;
+        assert_eq!(p.validate(&Check::new("s.json").at("robot")).unwrap_err().field, "robot.knee.upper_limit_rad");
+        let mut p = params();
+        p.why.insert("torso.colour".into(), "red".into());
+        assert_eq!(p.validate(&Check::new("s.json").at("robot")).unwrap_err().field, "robot.why.torso.colour");
+        let mut p = params();
+        p.arm.standing_angle_rad = 0.5;
+        assert!(p.validate(&Check::new("s.json").at("robot")).is_err(), "the arm must reach the handle");
+    }
+}

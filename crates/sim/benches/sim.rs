@@ -1,1 +1,187 @@
-fn main() {}
+//! The simulator's speed against bare rapier2d on the same world (issue 2's benchmark; figures
+//! in results/BENCHMARKS.md, "## Simulator").
+//!
+//! Every case times 1000 physics steps (one simulated second at the paper scenario's 1 ms
+//! step) of the paper robot standing, feet in settled contact. Criterion reports the time of
+//! those 1000 steps and, as throughput, physics steps per second; the real-time factor is
+//! that times the 1 ms step. Set-up (building and settling) is outside the timing.
+//! - `full/robot_step`: the simulator reset with seed 1 and held standing for 1 s, then
+//!   `Robot::step` for 100 control periods: PID loops, motors, rapier and the eight encoder
+//!   readings of every period. What the learner pays.
+//! - `full/physics_step`: the same, `Simulator::physics_step` 1000 times, no readings.
+//! - `bare/statue`: a world from `model::build` whose leg joints are locked at the standing
+//!   angles by their own limits (both at 0), settled for 1 s, then `PhysicsWorld::step` alone:
+//!   the same bodies, joints (with the same limit rows) and contacts, standing still with no
+//!   code of ours. `full/robot_step` over this is our overhead.
+//! - `bare/statue_with_torque_writes`: the statue, with a negligible torque written to the
+//!   seven powered bodies before every step, as the simulator writes its motor torques. It
+//!   separates what rapier charges for accepting per-step torques from our own code.
+//! - `bare/same_world_50_steps_x20`: the simulator's own settled world taken out
+//!   (`Simulator::into_world`) and stepped alone. It cannot stand for long without its
+//!   motors (the frozen last torques hold it for some 50 ms), so 20 such worlds are stepped
+//!   50 steps each: a check that the statue costs what the simulator's world costs.
+//! - `bare/fresh_build`: a world straight from `model::build`, unpowered, falling for the
+//!   second: another state, a reference only.
+//!
+//! One core: rapier2d is built without its `parallel` feature, and criterion runs one thread.
+
+use biped_robot::{Check, JointTargets, Robot, RobotParams, SimParams};
+use biped_sim::model::{self, Model, StandingPose};
+use biped_sim::{controllers, Simulator};
+use criterion::{criterion_group, criterion_main, BatchSize, Criterion, Throughput};
+use rapier2d::prelude::PhysicsWorld;
+use std::hint::black_box;
+use std::time::Duration;
+
+/// Physics steps per measured iteration: one simulated second at 1 ms.
+const STEPS: u64 = 1000;
+
+fn paper() -> (RobotParams, SimParams) {
+    let path = concat!(env!("CARGO_MANIFEST_DIR"), "/../../scenarios/paper.json");
+    let v: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(path).expect("paper.json")).expect("JSON");
+    let robot: RobotParams = serde_json::from_value(v["robot"].clone()).expect("robot section");
+    let sim: SimParams = serde_json::from_value(v["sim"].clone()).expect("sim section");
+    let check = Check::new("paper.json");
+    robot.validate(&check.at("robot")).expect("valid robot");
+    sim.validate(&check.at("sim"), robot.control_period_s, robot.pid_period_s).expect("valid sim");
+    assert_eq!(sim.physics_dt_s, 0.001, "the figures are for a 1 ms physics step");
+    (robot, sim)
+}
+
+/// The paper robot after a second of standing, and its standing targets.
+fn settled() -> (Simulator, JointTargets) {
+    let (robot, sim) = paper();
+    let mut s = Simulator::new(robot, sim, 1).unwrap();
+    s.reset(Some(1)).unwrap();
+    let standing = s.current_targets();
+    for _ in 0..100 {
+        s.step(&controllers::stand(&standing)).unwrap();
+    }
+    (s, standing)
+}
+
+/// The robot of `model::build` with every leg joint locked at its standing angle (both
+/// limits at 0): the same bodies, joints (with the same limit rows) and contacts as the
+/// simulator's, standing still as a statue with no code of ours.
+fn statue(robot: &RobotParams, sim: &SimParams) -> (PhysicsWorld, Model) {
+    let mut locked = robot.clone();
+    for joint in [&mut locked.hip, &mut locked.knee, &mut locked.ankle] {
+        joint.lower_limit_rad = 0.0;
+        joint.upper_limit_rad = 0.0;
+    }
+    let mut built = model::build(&locked, sim, StandingPose { torso_rad: 0.0 });
+    // Let the feet settle into contact first, as the simulator's robot has.
+    for _ in 0..1000 {
+        built.0.step();
+    }
+    built
+}
+
+fn assert_standing(world: &PhysicsWorld, model: &Model) {
+    let torso = &world.bodies[model.torso];
+    assert!(torso.translation().y > 0.85 && torso.rotation().angle().abs() < 0.05, "the statue fell");
+}
+
+fn bench(c: &mut Criterion) {
+    let (robot, sim) = paper();
+    let mut g = c.benchmark_group("sim_1000_steps");
+    g.throughput(Throughput::Elements(STEPS));
+    g.sample_size(20).warm_up_time(Duration::from_secs(2)).measurement_time(Duration::from_secs(8));
+
+    g.bench_function("full/robot_step", |b| {
+        b.iter_batched(
+            settled,
+            |(mut s, standing)| {
+                let periods = STEPS / (s.control_period_s() / s.sim_params().physics_dt_s).round() as u64;
+                for _ in 0..periods {
+                    black_box(s.step(&controllers::stand(&standing)).unwrap());
+                }
+                s
+            },
+            BatchSize::PerIteration,
+        )
+    });
+    g.bench_function("full/physics_step", |b| {
+        b.iter_batched(
+            settled,
+            |(mut s, _)| {
+                for _ in 0..STEPS {
+                    s.physics_step();
+                }
+                s
+            },
+            BatchSize::PerIteration,
+        )
+    });
+    g.bench_function("bare/statue", |b| {
+        b.iter_batched(
+            || statue(&robot, &sim),
+            |(mut world, model)| {
+                for _ in 0..STEPS {
+                    world.step();
+                }
+                assert_standing(&world, &model);
+                world
+            },
+            BatchSize::PerIteration,
+        )
+    });
+    g.bench_function("bare/statue_with_torque_writes", |b| {
+        b.iter_batched(
+            || statue(&robot, &sim),
+            |(mut world, model)| {
+                let powered = [model.torso, model.legs[0].thigh, model.legs[0].shank, model.legs[0].foot, model.legs[1].thigh, model.legs[1].shank, model.legs[1].foot];
+                for k in 0..STEPS {
+                    // What the simulator does to rapier every step, with torques of no
+                    // consequence (alternating signs of 1 mN m, so they are never zero).
+                    let tiny = if k % 2 == 0 { 1e-3 } else { -1e-3 };
+                    for &h in &powered {
+                        let body = &mut world.bodies[h];
+                        body.reset_torques(false);
+                        body.add_torque(tiny, false);
+                    }
+                    world.step();
+                }
+                assert_standing(&world, &model);
+                world
+            },
+            BatchSize::PerIteration,
+        )
+    });
+    g.bench_function("bare/fresh_build", |b| {
+        b.iter_batched(
+            || model::build(&robot, &sim, StandingPose { torso_rad: 0.0 }).0,
+            |mut world| {
+                for _ in 0..STEPS {
+                    world.step();
+                }
+                world
+            },
+            BatchSize::PerIteration,
+        )
+    });
+    g.finish();
+
+    // Its set-up settles twenty simulators per timed iteration, so fewer, shorter samples.
+    let mut g = c.benchmark_group("sim_1000_steps");
+    g.throughput(Throughput::Elements(STEPS));
+    g.sample_size(10).warm_up_time(Duration::from_secs(1)).measurement_time(Duration::from_secs(3));
+    g.bench_function("bare/same_world_50_steps_x20", |b| {
+        b.iter_batched(
+            || (0..20).map(|_| settled().0.into_world()).collect::<Vec<_>>(),
+            |mut worlds| {
+                for (world, _) in &mut worlds {
+                    for _ in 0..STEPS / 20 {
+                        world.step();
+                    }
+                }
+                worlds
+            },
+            BatchSize::PerIteration,
+        )
+    });
+    g.finish();
+}
+
+criterion_group!(benches, bench);
+criterion_main!(benches);

@@ -11,6 +11,9 @@
 //! this robot (multibodies were 3-5 times slower; rapier's own position motors let the feet
 //! creep).
 //!
+//! The wheels turn on their axles against the cart's viscous rolling resistance
+//! (`cart.axle_friction_n_m_s_per_rad`), a rapier velocity motor set once at build time.
+//!
 //! The one arm link in the plane stands for the paper's two arms, which move together in the
 //! sagittal plane; its mass is both arms'. When `imperfections.handle_stiffness_n_per_m` is
 //! set, the handle is a separate small body held to the cart frame by a stiff spring in x and
@@ -99,6 +102,11 @@ pub fn build(robot: &RobotParams, sim: &SimParams, pose: StandingPose) -> (Physi
     world.gravity = v(0.0, -sim.gravity_m_s2);
     world.integration_parameters.dt = sim.physics_dt_s as f32;
     world.integration_parameters.num_solver_iterations = sim.solver_iterations as usize;
+    // No continuous collision detection: it guards fast thin bodies against tunnelling, and
+    // nothing here is either (a foot swinging at 5 m/s moves 5 mm in a 1 ms step against a
+    // 2 cm sole and a 1 m slab of ground). Switching it off changes no trajectory and saves
+    // about 3 % of rapier's step (callgrind, results/BENCHMARKS.md).
+    world.integration_parameters.max_ccd_substeps = 0;
 
     let ground_group = InteractionGroups::new(Group::GROUP_1, Group::GROUP_2 | Group::GROUP_3, InteractionTestMode::And);
     let foot_group = InteractionGroups::new(Group::GROUP_2, Group::GROUP_1, InteractionTestMode::And);
@@ -212,7 +220,17 @@ pub fn build(robot: &RobotParams, sim: &SimParams, pose: StandingPose) -> (Physi
             ColliderBuilder::ball(r as f32).density(0.0).friction(sim.wheel_friction as f32).restitution(0.0).collision_groups(wheel_group),
             Some(wheel),
         );
-        revolute(&mut world, cart, wheel, (axle_x, axle_y), None);
+        // The axle's viscous rolling resistance as a rapier velocity motor with target speed
+        // zero and damping `axle_friction` (force-based, so in N m s/rad): the torque
+        // -c (w_wheel - w_frame), solved implicitly with the joint and set once here, so
+        // the physics step needs no code (and no per-step body writes) for it. Only when
+        // there is friction: a zero damping is not "no motor" to rapier but a rigid
+        // velocity lock (its softness is 1/damping, taken as zero), which stops the wheels.
+        let mut axle = RevoluteJointBuilder::new().local_anchor1(v(axle_x, axle_y)).local_anchor2(v(0.0, 0.0)).contacts_enabled(false);
+        if c.axle_friction_n_m_s_per_rad > 0.0 {
+            axle = axle.motor_model(MotorModel::ForceBased).motor_velocity(0.0, c.axle_friction_n_m_s_per_rad as f32);
+        }
+        world.insert_impulse_joint(cart, wheel, axle);
         wheels[i] = wheel;
     }
 

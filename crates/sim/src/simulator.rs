@@ -5,7 +5,10 @@
 //! run every `robot.pid_period_s`, the motors' torques are recomputed at every physics step
 //! (`sim.physics_dt_s`) from the loops' voltages and the joints' speeds, and at the end the
 //! eight encoders are read. Ground truth (body pose, contact forces, the force through the
-//! hands, the cart) is kept apart in [`GroundTruth`], for evaluation and tests only.
+//! hands, the cart) is kept apart in [`GroundTruth`], for evaluation and tests only. Contact
+//! forces are the step's contact impulses (rapier sums them over its substeps) over the step;
+//! the hand force is what changed the cart side's momentum beyond gravity and its wheels'
+//! contacts, because rapier keeps only the last substep's joint impulses.
 //!
 //! Determinism: rapier is deterministic on one thread, the world is rebuilt on every reset,
 //! and every random draw (start jitter, encoder noise) comes from a ChaCha8 generator seeded
@@ -13,8 +16,8 @@
 
 use crate::model::{self, Model, StandingPose};
 use crate::motor::{motor_output, Pid};
-use biped_robot::kinematics::{count_from_angle, FootPose};
-use biped_robot::params::RobotParams;
+use biped_robot::kinematics::{angle_from_count, count_from_angle, FootPose};
+use biped_robot::params::{MotorParams, RobotParams};
 use biped_robot::sim_params::SimParams;
 use biped_robot::{joint_at, JointTargets, Readings, Reset, Robot, RobotError, Status, ENCODERS, HAND, LEG_JOINTS, SHOULDER};
 use rand::{RngExt, SeedableRng};
@@ -49,7 +52,8 @@ pub struct GroundTruth {
     pub soles: [FootPose; 2],
     /// Vertical ground reaction on each foot over the last physics step.
     pub foot_normal_force_n: [f64; 2],
-    /// Force the cart exerts on the robot through the hands, world x and y.
+    /// Force the cart exerts on the robot through the hands over the last physics step, world x
+    /// and y (positive y holds the robot up). Zero before the first step.
     pub hand_force_n: [f64; 2],
     /// Handle axis position and the cart frame's pitch.
     pub handle_x_m: f64,
@@ -73,12 +77,53 @@ pub enum SimError {
     Params(String),
 }
 
+/// The seven powered bodies in the order of [`LegChain::bodies`]: torso, then thigh, shank
+/// and foot of the right leg, then of the left.
+const CHAIN_BODIES: usize = 7;
+
+/// Parent and child of each leg joint as indices into [`LegChain::bodies`], in joint order
+/// (right hip, knee, ankle, left hip, knee, ankle).
+const CHAIN_JOINTS: [(usize, usize); LEG_JOINTS] = [(0, 1), (1, 2), (2, 3), (0, 4), (4, 5), (5, 6)];
+
+/// The handles the physics step touches, laid out so each body is looked up once a step: the
+/// seven powered bodies (read, then written), and the cart side of the hand joint (read, for
+/// the hand force). Writing a body's torque marks it modified for rapier, which then
+/// re-prepares its solver for the step; that is most of the simulator's cost over bare rapier
+/// (results/BENCHMARKS.md), so nothing else is written.
+#[derive(Debug, Clone, Copy)]
+struct LegChain {
+    bodies: [RigidBodyHandle; CHAIN_BODIES],
+    cart: RigidBodyHandle,
+    /// The sprung handle, or `None` when the hands hold the rigid cart frame itself.
+    handle: Option<RigidBodyHandle>,
+    wheels: [RigidBodyHandle; 2],
+}
+
+impl LegChain {
+    fn of(model: &Model) -> Self {
+        let [r, l] = model.legs;
+        let chain = LegChain {
+            bodies: [model.torso, r.thigh, r.shank, r.foot, l.thigh, l.shank, l.foot],
+            cart: model.cart,
+            handle: (model.handle != model.cart).then_some(model.handle),
+            wheels: model.wheels,
+        };
+        debug_assert!(CHAIN_JOINTS.iter().zip(model.joint_bodies).all(|(&(p, c), (hp, hc))| chain.bodies[p] == hp && chain.bodies[c] == hc));
+        chain
+    }
+}
+
 /// The simulated biped and cart.
 pub struct Simulator {
     robot: RobotParams,
     sim: SimParams,
     world: PhysicsWorld,
     model: Model,
+    chain: LegChain,
+    /// Each leg joint's motor, copied out of `robot` so the physics step indexes an array.
+    motors: [MotorParams; LEG_JOINTS],
+    /// Momentum of the cart side before the last physics step, for the hand force.
+    cart_side_momentum_before: [f64; 2],
     pids: [Pid; LEG_JOINTS],
     backlash: [Backlash; LEG_JOINTS],
     voltages_v: [f64; LEG_JOINTS],
@@ -121,11 +166,16 @@ impl Simulator {
         let pose = StandingPose { torso_rad: 0.0 };
         let (world, model) = model::build(&robot, &sim, pose);
         let pids = std::array::from_fn(|i| Pid::new(robot.joint(joint_at(i).1).pid.clone()));
+        let motors = std::array::from_fn(|i| robot.joint(joint_at(i).1).motor.clone());
+        let chain = LegChain::of(&model);
         Ok(Simulator {
             robot,
             sim,
             world,
             model,
+            chain,
+            motors,
+            cart_side_momentum_before: [0.0; 2],
             pids,
             backlash: [Backlash::default(); LEG_JOINTS],
             voltages_v: [0.0; LEG_JOINTS],
@@ -144,6 +194,13 @@ impl Simulator {
         })
     }
 
+    /// Give up the simulator for its rapier world and the handles into it, as they are now
+    /// (the user torques of the last physics step still applied). For benchmarks that step
+    /// the same world without the motor code, and for diagnostics.
+    pub fn into_world(self) -> (PhysicsWorld, Model) {
+        (self.world, self.model)
+    }
+
     pub fn sim_params(&self) -> &SimParams {
         &self.sim
     }
@@ -157,6 +214,9 @@ impl Simulator {
         let (world, model) = model::build(&self.robot, &self.sim, pose);
         self.world = world;
         self.model = model;
+        self.chain = LegChain::of(&self.model);
+        // Built at rest.
+        self.cart_side_momentum_before = [0.0; 2];
         for pid in &mut self.pids {
             pid.reset();
         }
@@ -192,6 +252,21 @@ impl Simulator {
         a
     }
 
+    /// The bodies on the cart's side of the hand joint: handle (if sprung), frame, wheels.
+    fn cart_side_bodies(&self) -> impl Iterator<Item = RigidBodyHandle> {
+        let c = self.chain;
+        c.handle.into_iter().chain([c.cart, c.wheels[0], c.wheels[1]])
+    }
+
+    /// Linear momentum of the cart side, world x and y.
+    fn cart_side_momentum(&self) -> [f64; 2] {
+        self.cart_side_bodies().fold([0.0; 2], |p, h| {
+            let b = &self.world.bodies[h];
+            let (m, v) = (b.mass() as f64, b.linvel());
+            [p[0] + m * v.x as f64, p[1] + m * v.y as f64]
+        })
+    }
+
     /// Advance one physics step: PID (at its rate), motors, rapier.
     pub fn physics_step(&mut self) {
         while let Some(&(due, targets)) = self.pending.front() {
@@ -201,24 +276,33 @@ impl Simulator {
             self.targets_rad = targets;
             self.pending.pop_front();
         }
-        let cpr = self.robot.encoder_counts_per_rev;
         let dt = self.sim.physics_dt_s;
-        if self.physics_steps % self.pid_every == 0 {
+        // One read of every powered body: its angle (an atan2, so worth doing once) and speed.
+        let mut angle = [0.0f64; CHAIN_BODIES];
+        let mut angvel = [0.0f64; CHAIN_BODIES];
+        for (k, &h) in self.chain.bodies.iter().enumerate() {
+            let b = &self.world.bodies[h];
+            angle[k] = b.rotation().angle() as f64;
+            angvel[k] = b.angvel() as f64;
+        }
+        if self.physics_steps.is_multiple_of(self.pid_every) {
+            let cpr = self.robot.encoder_counts_per_rev;
             let pid_dt = self.pid_every as f64 * dt;
-            for i in 0..LEG_JOINTS {
+            for (i, &(p, c)) in CHAIN_JOINTS.iter().enumerate() {
                 // The PID reads the joint-axle encoder, quantised like every reading.
-                let measured = biped_robot::kinematics::angle_from_count(count_from_angle(self.leg_joint_angle(i), cpr), cpr);
+                let measured = angle_from_count(count_from_angle(wrap(angle[c] - angle[p]), cpr), cpr);
                 self.voltages_v[i] = self.pids[i].update(self.targets_rad[i], measured, pid_dt);
             }
         }
         let backlash_rad = self.sim.imperfections.backlash_rad;
-        let mut torques_nm = [0.0; LEG_JOINTS];
-        for (i, torque_nm) in torques_nm.iter_mut().enumerate() {
-            let (parent, child) = self.model.joint_bodies[i];
-            let speed = (self.world.bodies[child].angvel() - self.world.bodies[parent].angvel()) as f64;
-            let motor = &self.robot.joint(joint_at(i).1).motor;
+        // Net torque on each powered body: a joint's torque acts on its distal link and the
+        // reaction on its proximal one.
+        let mut body_torque_nm = [0.0f64; CHAIN_BODIES];
+        for (i, &(p, c)) in CHAIN_JOINTS.iter().enumerate() {
+            let speed = angvel[c] - angvel[p];
+            let motor = &self.motors[i];
             let out = motor_output(motor, self.voltages_v[i], speed, self.torque_on);
-            *torque_nm = out.joint_torque_nm;
+            let mut torque_nm = out.joint_torque_nm;
             if backlash_rad > 0.0 {
                 // The motor's own drive, friction aside: it alone crosses the gap.
                 let friction = out.joint_torque_nm - motor.gear_ratio * motor.torque_constant_nm_per_a * out.current_a;
@@ -234,31 +318,27 @@ impl Simulator {
                     let reflected = (motor.rotor_inertia_kg_m2 * motor.gear_ratio.powi(2)).max(1e-9);
                     b.rotor_speed_rad_s += drive / reflected * dt;
                     b.gap_left_rad -= b.rotor_speed_rad_s.abs() * dt;
-                    *torque_nm = friction;
+                    torque_nm = friction;
                 }
             }
             self.currents_a[i] = out.current_a;
             self.energy_j += out.power_w * dt;
+            body_torque_nm[c] += torque_nm;
+            body_torque_nm[p] -= torque_nm;
         }
-        // rapier keeps torques until reset: clear every powered body, then apply each joint's
-        // torque to its distal link and the reaction to its proximal one.
-        for i in 0..LEG_JOINTS {
-            let (parent, child) = self.model.joint_bodies[i];
-            self.world.bodies[parent].reset_torques(false);
-            self.world.bodies[child].reset_torques(false);
+        // rapier keeps torques until reset: replace each powered body's torque with this step's.
+        for (&h, &torque_nm) in self.chain.bodies.iter().zip(&body_torque_nm) {
+            let b = &mut self.world.bodies[h];
+            b.reset_torques(false);
+            b.add_torque(torque_nm as f32, false);
         }
-        for (i, torque_nm) in torques_nm.iter().enumerate() {
-            let (parent, child) = self.model.joint_bodies[i];
-            self.world.bodies[child].add_torque(*torque_nm as f32, false);
-            self.world.bodies[parent].add_torque(-*torque_nm as f32, false);
-        }
-        let torso = self.model.torso;
+        self.cart_side_momentum_before = self.cart_side_momentum();
         self.world.step();
         self.physics_steps += 1;
         if self.diverged.is_none() {
             if !self.world.quarantine().is_empty() {
                 self.diverged = Some(format!("{} bodies quarantined by rapier (non-finite state)", self.world.quarantine().bodies().len()));
-            } else if !self.world.bodies[torso].translation().is_finite() {
+            } else if !self.world.bodies[self.chain.bodies[0]].translation().is_finite() {
                 self.diverged = Some("torso position is not finite".to_string());
             }
         }
@@ -291,6 +371,30 @@ impl Simulator {
         self.targets_rad
     }
 
+    /// The ground's force on a collider over the last physics step (normal and friction),
+    /// world x and y.
+    fn ground_force_on(&self, collider: ColliderHandle) -> [f64; 2] {
+        let Some(pair) = self.world.narrow_phase.contact_pair(collider, self.model.ground_collider) else {
+            return [0.0; 2];
+        };
+        let mut on_first = [0.0f64; 2];
+        for manifold in pair.solver_manifolds() {
+            // rapier's convention (contact_with_coulomb_friction.rs): the force on collider1
+            // is along -normal times the normal impulse, plus the friction impulse along the
+            // tangent (-normal)^perp = (normal.y, -normal.x). The impulses are summed over the
+            // step's substeps.
+            let n = manifold.data.normal;
+            for point in &manifold.points {
+                let (i_n, i_t) = (point.data.impulse as f64, point.data.tangent_impulse.x as f64);
+                on_first[0] += -(n.x as f64) * i_n + n.y as f64 * i_t;
+                on_first[1] += -(n.y as f64) * i_n - n.x as f64 * i_t;
+            }
+        }
+        let dt = self.sim.physics_dt_s;
+        let sign = if pair.collider1 == collider { 1.0 } else { -1.0 };
+        [sign * on_first[0] / dt, sign * on_first[1] / dt]
+    }
+
     /// Ground truth now, for evaluation and tests only.
     pub fn ground_truth(&self) -> GroundTruth {
         let bodies = &self.world.bodies;
@@ -302,21 +406,26 @@ impl Simulator {
             let p = foot.translation();
             model::sole_point(&self.robot, p.x as f64, p.y as f64, foot.rotation().angle() as f64)
         });
-        let foot_normal_force_n = [0, 1].map(|leg| {
-            self.world
-                .narrow_phase
-                .contact_pair(self.model.legs[leg].foot_collider, self.model.ground_collider)
-                .map_or(0.0, |pair| (pair.total_impulse().y as f64).abs() / dt)
-        });
-        // The hand joint's impulses are along the arm body's axes; rotate them to the world.
-        // They act on the second body (the cart side) positively, so the robot gets minus.
-        let hand = self.world.impulse_joints.get(self.model.hand_joint).map(|j| j.impulses);
-        let arm_angle = self.angle(self.model.arm);
-        let hand_force_n = hand.map_or([0.0; 2], |imp| {
-            let (s, c) = arm_angle.sin_cos();
-            let (ix, iy) = (imp[0] as f64, imp[1] as f64);
-            [-(c * ix - s * iy) / dt, -(s * ix + c * iy) / dt]
-        });
+        let foot_normal_force_n = [0, 1].map(|leg| self.ground_force_on(self.model.legs[leg].foot_collider)[1]);
+        // The force through the hands, from the cart side's momentum over the last physics
+        // step: what changed it beyond gravity and the wheels' ground contacts came through
+        // the hand joint, and the robot feels the opposite. (The joint's own `impulses` do not
+        // give it directly: rapier 0.36 keeps only the last of its substeps' impulses, along
+        // rows it has orthogonalised, so they read a quarter of the force, and with the wrong
+        // sign as this code first used them.)
+        let hand_force_n = if self.physics_steps == 0 {
+            [0.0; 2]
+        } else {
+            let now = self.cart_side_momentum();
+            let before = self.cart_side_momentum_before;
+            let wheels_n = self.model.wheels.map(|w| self.ground_force_on(bodies[w].colliders()[0]));
+            let wheels_n = [wheels_n[0][0] + wheels_n[1][0], wheels_n[0][1] + wheels_n[1][1]];
+            // rapier's own masses (it sets them on the first step), as its momentum used.
+            let mass_kg: f64 = self.cart_side_bodies().map(|h| bodies[h].mass() as f64).sum();
+            let gravity_n = -mass_kg * self.sim.gravity_m_s2;
+            let on_cart = [(now[0] - before[0]) / dt - wheels_n[0], (now[1] - before[1]) / dt - gravity_n - wheels_n[1]];
+            [-on_cart[0], -on_cart[1]]
+        };
         let handle = bodies[self.model.handle].translation();
         GroundTruth {
             time_s: self.time_s(),

@@ -8,29 +8,36 @@
 //! speed, functioning as a tread-mill. The height of the obstacles is a predefined constant
 //! with a reasonable value. The length is a simple linear function of the desired step
 //! length." So, relative to the hip, a pattern repeating every S (one obstacle and one gap)
-//! moves backwards at the desired walking speed, which is the speed at which the ideal gait's
-//! supporting foot moves back under the hip; the pattern is anchored with a gap centred on
-//! that ideal supporting foot, so footholds of the desired gait are always in gaps and every
-//! swing must pass over obstacles. A hit is counted once, when the free foot's sole point
-//! (from encoders) enters an obstacle below its top; the free foot is the leg the gait clock
-//! has in swing.
+//! moves backwards at the desired walking speed 2S/T (the speed at which the ideal gait's
+//! supporting foot moves back under the hip). Interpretation of where the obstacles are: on
+//! the ground where the robot stands, so each time the gait clock changes the supporting
+//! leg, the pattern is anchored with a gap centred on that foot's position as the encoders
+//! give it, and then moves back at the desired speed. A step of about S lands in the next
+//! gap; a shorter or longer one, or a foot dragged through the swing, meets an obstacle. (An
+//! earlier version anchored the gaps on the ideal gait's footholds instead; the learned gaits
+//! place their feet a few centimetres behind those, as the paper's hardware did, Figures
+//! 15-16, and then hit obstacles on three steps in four without dragging a foot.) A hit is
+//! counted once, when the free foot's sole point (from encoders) enters an obstacle below
+//! its top; the free foot is the leg the gait clock has in swing.
 
 use crate::context::StepContext;
 use crate::error::ControlError;
 use crate::gait::{ideal_foot, leg_phase};
 use crate::guardian::Guardian;
 use crate::scenario::StepParams;
-use biped_robot::FailureReason;
+use biped_robot::{FailureReason, Leg};
 
 pub struct StepGuardian {
     params: StepParams,
     inside: bool,
     hits: u64,
+    /// The supporting leg when the pattern was anchored, where its foot was, and when.
+    anchor: Option<(Leg, f64, f64)>,
 }
 
 impl StepGuardian {
     pub fn new(params: &StepParams) -> Self {
-        StepGuardian { params: params.clone(), inside: false, hits: 0 }
+        StepGuardian { params: params.clone(), inside: false, hits: 0, anchor: None }
     }
 
     /// Obstacle length for a step length (a linear function of S).
@@ -46,12 +53,21 @@ impl StepGuardian {
         if s < 1e-6 || length <= 0.0 || y_m >= self.params.obstacle_height_m {
             return false;
         }
-        let support_phase = leg_phase(ctx.phase, ctx.support_leg);
-        let (foothold_x, _) = ideal_foot(support_phase, ctx.step_length_m, 0.0);
+        let foothold_x = match self.anchor {
+            Some((_, x, t)) => x - 2.0 * s / ctx.period_s * (ctx.time_s - t),
+            None => ideal_foot(leg_phase(ctx.phase, ctx.support_leg), ctx.step_length_m, 0.0).0,
+        };
         // Distance ahead of a gap centre, folded into one period of the pattern; obstacles
         // are centred half a step from each gap centre.
         let d = (x_m - foothold_x).rem_euclid(s);
         (d - s / 2.0).abs() < length / 2.0
+    }
+
+    /// Re-anchor the pattern on the supporting foot when the supporting leg changes.
+    pub fn anchor_on_support(&mut self, ctx: &StepContext) {
+        if self.anchor.map(|(leg, _, _)| leg) != Some(ctx.support_leg) {
+            self.anchor = Some((ctx.support_leg, ctx.sensors.feet[ctx.support_leg.index()].x_m, ctx.time_s));
+        }
     }
 
     /// Obstacles hit since the guardian was made.
@@ -66,6 +82,7 @@ impl Guardian for StepGuardian {
     }
 
     fn critique(&mut self, ctx: &StepContext, _failure: Option<FailureReason>) -> Result<Option<f64>, ControlError> {
+        self.anchor_on_support(ctx);
         let free = ctx.support_leg.other();
         let foot = ctx.sensors.feet[free.index()];
         let inside = self.in_obstacle(ctx, foot.x_m, foot.y_m);
@@ -79,5 +96,6 @@ impl Guardian for StepGuardian {
 
     fn begin_episode(&mut self, _ctx: &StepContext) {
         self.inside = false;
+        self.anchor = None;
     }
 }

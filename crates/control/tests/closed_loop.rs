@@ -1,0 +1,83 @@
+//! The whole architecture in closed loop on the simulator, from a (briefly) pre-trained
+//! checkpoint: a few seconds of learning change the weights and keep them finite, the
+//! checkpoint round-trips exactly, and a run resumed from a checkpoint continues exactly as
+//! the uninterrupted run does (the learning smoke test of issue 5).
+
+use biped_control::checkpoint::{Checkpoint, Stage};
+use biped_control::learning::{learn, Flow, Progress};
+use biped_control::pretrain::pretrain;
+use biped_control::{Controller, Scenario};
+use biped_sim::Simulator;
+
+/// The paper scenario with short pre-training, so the test stays quick.
+fn scenario() -> Scenario {
+    let mut s = Scenario::paper();
+    s.pretrain.cpg_epochs = 5;
+    s.pretrain.posture_sim_s = 10.0;
+    s.pretrain.critic_sim_s = 10.0;
+    s
+}
+
+fn learn_for(s: &Scenario, controller: &mut Controller, progress: &mut Progress, seed: u64, episodes: u64) {
+    let mut sim = Simulator::new(s.robot.clone(), s.sim.clone(), seed).unwrap();
+    let stop_at = progress.episodes + episodes;
+    learn(&mut sim, controller, s, seed, progress, f64::INFINITY, &mut |p, _| Ok(if p.episodes >= stop_at { Flow::Stop } else { Flow::Continue })).unwrap();
+}
+
+#[test]
+fn learning_changes_finite_weights_and_resumes_exactly() {
+    let s = scenario();
+    let seed = 3;
+    let mut sim = Simulator::new(s.robot.clone(), s.sim.clone(), seed).unwrap();
+    let (pretrained, report) = pretrain(&s, &mut sim, seed, &mut |_, _| {}).unwrap();
+    assert!(report.posture.samples > 0 && report.critics.samples > 0);
+
+    // A few episodes of learning.
+    let mut a = Controller::new(&s, seed).unwrap();
+    a.load(&pretrained).unwrap();
+    let mut progress = Progress::default();
+    learn_for(&s, &mut a, &mut progress, seed, 3);
+    assert!(progress.walking_s > 0.5, "the robot walked a little: {progress:?}");
+    let after = a.save();
+    assert_ne!(after.cpg, pretrained.cpg, "the CPG learned");
+    assert_ne!(after.guardians, pretrained.guardians, "the guardians or their critics learned");
+    assert!(after.cpg.weights().iter().all(|w| w.is_finite()));
+
+    // The checkpoint round-trips exactly through JSON.
+    let checkpoint = Checkpoint::new(Stage::LearnedSim, &s, seed, after.clone(), progress.clone(), Some(report));
+    let back = Checkpoint::from_json("round-trip", &checkpoint.to_json()).unwrap();
+    assert_eq!(back, checkpoint);
+
+    // Resumed from the checkpoint, learning goes on exactly as without the interruption.
+    let mut uninterrupted = Controller::new(&s, seed).unwrap();
+    uninterrupted.load(&after).unwrap();
+    let mut p1 = progress.clone();
+    learn_for(&s, &mut uninterrupted, &mut p1, seed, 2);
+    let mut resumed = Controller::new(&s, seed).unwrap();
+    resumed.load(&back.controller).unwrap();
+    let mut p2 = back.progress.clone();
+    learn_for(&s, &mut resumed, &mut p2, seed, 2);
+    assert_eq!(p1, p2);
+    assert_eq!(uninterrupted.save(), resumed.save());
+}
+
+#[test]
+fn a_checkpoint_of_another_version_or_damaged_is_refused() {
+    let s = scenario();
+    let c = Controller::new(&s, 1).unwrap();
+    let checkpoint = Checkpoint::new(Stage::Pretrained, &s, 1, c.save(), Progress::default(), None);
+    let mut v: serde_json::Value = serde_json::from_str(&checkpoint.to_json()).unwrap();
+    v["format_version"] = 99.into();
+    let e = Checkpoint::from_json("old.json", &v.to_string()).unwrap_err().to_string();
+    assert!(e.contains("version 99") && e.contains("old.json"), "{e}");
+    let text = checkpoint.to_json();
+    let e = Checkpoint::from_json("cut.json", &text[..text.len() / 2]).unwrap_err().to_string();
+    assert!(e.contains("damaged") && e.contains("cut.json"), "{e}");
+    let e = Checkpoint::from_json("x.json", "{\"format\": \"something else\"}").unwrap_err().to_string();
+    assert!(e.contains("not a biped checkpoint"), "{e}");
+    // A checkpoint whose CMACs were sized for another scenario is refused when loaded.
+    let mut resized = s.clone();
+    resized.cpg.size.resolutions = vec![12, 10, 10];
+    let mut other = Controller::new(&resized, 1).unwrap();
+    assert!(other.load(&c.save()).is_err());
+}
