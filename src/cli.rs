@@ -78,7 +78,7 @@ pub struct SimArgs {
     #[arg(long, value_enum, default_value = "stand")]
     pub controller: FixedController,
     /// Simulated seconds to run (the run stops early at a failure).
-    #[arg(long, default_value = "10", value_parser = parse_duration)]
+    #[arg(long, default_value = "10", value_parser = parse_duration, allow_negative_numbers = true)]
     pub duration: f64,
     /// Switch the motors off (the robot should fall).
     #[arg(long)]
@@ -105,10 +105,10 @@ pub struct LearnArgs {
     #[arg(long, value_name = "CHECKPOINT")]
     pub from: Option<PathBuf>,
     /// Stop after this many simulated hours of walking (default: the scenario's limit).
-    #[arg(long, value_name = "H", value_parser = parse_hours)]
+    #[arg(long, value_name = "H", value_parser = parse_hours, allow_negative_numbers = true)]
     pub max_sim_hours: Option<f64>,
     /// Hardware: stop after this many hours of walking.
-    #[arg(long, value_name = "H", value_parser = parse_hours)]
+    #[arg(long, value_name = "H", value_parser = parse_hours, allow_negative_numbers = true)]
     pub max_hours: Option<f64>,
     /// Hardware: the robot stands itself up after a fall (the emulator does); no operator prompt.
     #[arg(long)]
@@ -130,7 +130,7 @@ pub struct EvalArgs {
     pub common: Common,
     /// Length of the walk, simulated seconds (the step length ramps up at the start and down
     /// before the end).
-    #[arg(long, default_value = "80", value_parser = parse_duration)]
+    #[arg(long, default_value = "80", value_parser = parse_duration, allow_negative_numbers = true)]
     pub duration: f64,
     /// Walks to run; the figures and pictures show the first, the summary gives every walk's
     /// length and their average.
@@ -208,7 +208,9 @@ pub struct ScenarioArgs {
 fn parse_positive(s: &str, what: &str, max: f64) -> Result<f64, String> {
     let v: f64 = s.parse().map_err(|_| format!("`{s}` is not a number"))?;
     if !v.is_finite() || v <= 0.0 || v > max {
-        return Err(format!("{what} must be a finite number in (0, {max}], got {s}"));
+        return Err(format!(
+            "{what} must be a finite number in (0, {max}], got {s}"
+        ));
     }
     Ok(v)
 }
@@ -224,7 +226,9 @@ fn parse_hours(s: &str) -> Result<f64, String> {
 fn parse_probability(s: &str) -> Result<f64, String> {
     let v: f64 = s.parse().map_err(|_| format!("`{s}` is not a number"))?;
     if !(0.0..=1.0).contains(&v) {
-        return Err(format!("the fault rate must be a probability in [0, 1], got {s}"));
+        return Err(format!(
+            "the fault rate must be a probability in [0, 1], got {s}"
+        ));
     }
     Ok(v)
 }

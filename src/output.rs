@@ -15,12 +15,20 @@ pub struct OutDir {
 impl OutDir {
     /// The requested directory, or `results/runs/<command>-<scenario>-seed<N>`; created if
     /// missing.
-    pub fn prepare(requested: Option<&Path>, command: &str, scenario: &str, seed: u64) -> Result<OutDir> {
+    pub fn prepare(
+        requested: Option<&Path>,
+        command: &str,
+        scenario: &str,
+        seed: u64,
+    ) -> Result<OutDir> {
         let dir = match requested {
             Some(d) => d.to_path_buf(),
-            None => PathBuf::from("results").join("runs").join(format!("{command}-{scenario}-seed{seed}")),
+            None => PathBuf::from("results")
+                .join("runs")
+                .join(format!("{command}-{scenario}-seed{seed}")),
         };
-        std::fs::create_dir_all(&dir).with_context(|| format!("cannot create the output directory {}", dir.display()))?;
+        std::fs::create_dir_all(&dir)
+            .with_context(|| format!("cannot create the output directory {}", dir.display()))?;
         Ok(OutDir { dir })
     }
 

@@ -4,8 +4,17 @@ use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 
 /// A bar of `len` steps with a message; hidden when `quiet`.
 pub fn bar(len: u64, template: &str, quiet: bool) -> ProgressBar {
-    let pb = ProgressBar::with_draw_target(Some(len), if quiet { ProgressDrawTarget::hidden() } else { ProgressDrawTarget::stderr() });
-    let style = ProgressStyle::with_template(template).unwrap_or_else(|_| ProgressStyle::default_bar()).progress_chars("=> ");
+    let pb = ProgressBar::with_draw_target(
+        Some(len),
+        if quiet {
+            ProgressDrawTarget::hidden()
+        } else {
+            ProgressDrawTarget::stderr()
+        },
+    );
+    let style = ProgressStyle::with_template(template)
+        .unwrap_or_else(|_| ProgressStyle::default_bar())
+        .progress_chars("=> ");
     pb.set_style(style);
     pb
 }
@@ -18,7 +27,10 @@ pub struct PhaseBars {
 
 impl PhaseBars {
     pub fn new(quiet: bool) -> Self {
-        PhaseBars { quiet, current: None }
+        PhaseBars {
+            quiet,
+            current: None,
+        }
     }
 
     /// Report `fraction` done of phase `name`.
@@ -28,7 +40,11 @@ impl PhaseBars {
             if let Some((_, pb)) = self.current.take() {
                 pb.finish();
             }
-            let pb = bar(1000, &format!("pretrain {name:<8} [{{bar:40}}] {{percent:>3}}% {{elapsed}}"), self.quiet);
+            let pb = bar(
+                1000,
+                &format!("pretrain {name:<8} [{{bar:40}}] {{percent:>3}}% {{elapsed}}"),
+                self.quiet,
+            );
             self.current = Some((name.to_string(), pb));
         }
         if let Some((_, pb)) = &self.current {

@@ -10,7 +10,9 @@ pub fn biped() -> Command {
 
 /// A fresh, empty directory for one test.
 pub fn scratch(name: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join("biped-cli-tests").join(format!("{name}-{}", std::process::id()));
+    let dir = std::env::temp_dir()
+        .join("biped-cli-tests")
+        .join(format!("{name}-{}", std::process::id()));
     let _ = std::fs::remove_dir_all(&dir);
     std::fs::create_dir_all(&dir).unwrap();
     dir
@@ -18,7 +20,12 @@ pub fn scratch(name: &str) -> PathBuf {
 
 /// Run `biped` with `args` in `dir`, quietly.
 pub fn run(dir: &Path, args: &[&str]) -> Output {
-    biped().current_dir(dir).arg("--quiet").args(args).output().expect("the biped binary runs")
+    biped()
+        .current_dir(dir)
+        .arg("--quiet")
+        .args(args)
+        .output()
+        .expect("the biped binary runs")
 }
 
 pub fn stderr(o: &Output) -> String {
@@ -31,8 +38,13 @@ pub fn json(path: &Path) -> serde_json::Value {
 }
 
 /// The embedded paper scenario with `edit` applied, written to `dir/name`.
-pub fn edited_scenario(dir: &Path, name: &str, edit: impl FnOnce(&mut serde_json::Value)) -> PathBuf {
-    let mut v: serde_json::Value = serde_json::from_str(include_str!("../scenarios/paper.json")).unwrap();
+pub fn edited_scenario(
+    dir: &Path,
+    name: &str,
+    edit: impl FnOnce(&mut serde_json::Value),
+) -> PathBuf {
+    let mut v: serde_json::Value =
+        serde_json::from_str(include_str!("../scenarios/paper.json")).unwrap();
     edit(&mut v);
     let path = dir.join(name);
     std::fs::write(&path, serde_json::to_string_pretty(&v).unwrap()).unwrap();
@@ -41,7 +53,13 @@ pub fn edited_scenario(dir: &Path, name: &str, edit: impl FnOnce(&mut serde_json
 
 /// The names of the files in a directory (empty if it does not exist).
 pub fn files(dir: &Path) -> Vec<String> {
-    let mut names: Vec<String> = std::fs::read_dir(dir).map(|d| d.filter_map(|e| e.ok()).map(|e| e.file_name().to_string_lossy().into_owned()).collect()).unwrap_or_default();
+    let mut names: Vec<String> = std::fs::read_dir(dir)
+        .map(|d| {
+            d.filter_map(|e| e.ok())
+                .map(|e| e.file_name().to_string_lossy().into_owned())
+                .collect()
+        })
+        .unwrap_or_default();
     names.sort();
     names
 }

@@ -23,7 +23,17 @@ use serde::Serialize;
 use std::process::ExitCode;
 use std::time::Instant;
 
-pub const VARIANTS: [&str; 9] = ["paper", "no_guardian_pretraining", "no_cpg_pretraining", "no_posture", "no_height", "no_step", "no_energy", "srv", "reinforcement_only"];
+pub const VARIANTS: [&str; 9] = [
+    "paper",
+    "no_guardian_pretraining",
+    "no_cpg_pretraining",
+    "no_posture",
+    "no_height",
+    "no_step",
+    "no_energy",
+    "srv",
+    "reinforcement_only",
+];
 
 /// The scenario of a variant, or an error for an unknown name.
 pub fn variant(base: &Scenario, name: &str) -> Result<(Scenario, bool)> {
@@ -42,7 +52,27 @@ pub fn variant(base: &Scenario, name: &str) -> Result<(Scenario, bool)> {
         "no_energy" => s.energy.enabled = false,
         "srv" => s.actor.exploration = ExplorationKind::Srv,
         "reinforcement_only" => s.cpg.learn_from_guardians = GuardianLearning::Reinforcement,
-        other => bail!("unknown variant `{other}`; the variants are {}", VARIANTS.join(", ")),
+        other => bail!(
+            "unknown variant `{other}`; the variants are {}",
+            VARIANTS.join(", ")
+        ),
+    }
+    // Switching off a learning critic (posture or height) raises the predefined critics'
+    // share of the total; scale them back to the share they had, under 5 % (section 3.3).
+    let share = |s: &Scenario| {
+        let minor = if s.energy.enabled {
+            s.critic.energy
+        } else {
+            0.0
+        } + if s.step.enabled { s.critic.step } else { 0.0 };
+        minor / s.critic_weight_total()
+    };
+    let (before, after) = (share(base), share(&s));
+    if after > before && after < 1.0 && before > 0.0 {
+        let major = s.critic_weight_total() * (1.0 - after);
+        let scale = before / (1.0 - before) * major / (s.critic_weight_total() * after);
+        s.critic.energy *= scale;
+        s.critic.step *= scale;
     }
     s.validate(&format!("variant {name} of {}", base.name))?;
     Ok((s, pretrain_cpg))
@@ -64,7 +94,13 @@ pub struct RunResult {
 }
 
 /// Pre-train (unless told not to pre-train the CPG) and learn, in one process, timing it.
-pub fn learn_once(name: &str, scenario: &Scenario, pretrain_cpg: bool, seed: u64, max_sim_hours: f64) -> Result<RunResult> {
+pub fn learn_once(
+    name: &str,
+    scenario: &Scenario,
+    pretrain_cpg: bool,
+    seed: u64,
+    max_sim_hours: f64,
+) -> Result<RunResult> {
     let started = Instant::now();
     let mut sim = Simulator::new(scenario.robot.clone(), scenario.sim.clone(), seed)?;
     let mut controller = Controller::new(scenario, seed)?;
@@ -74,7 +110,15 @@ pub fn learn_once(name: &str, scenario: &Scenario, pretrain_cpg: bool, seed: u64
     }
     let pretrain_wall = started.elapsed().as_secs_f64();
     let mut progress = Progress::default();
-    learning::learn(&mut sim, &mut controller, scenario, seed, &mut progress, max_sim_hours * 3600.0, &mut |_, _| Ok(Flow::Continue))?;
+    learning::learn(
+        &mut sim,
+        &mut controller,
+        scenario,
+        seed,
+        &mut progress,
+        max_sim_hours * 3600.0,
+        &mut |_, _| Ok(Flow::Continue),
+    )?;
     Ok(RunResult {
         variant: name.to_string(),
         seed,
@@ -85,13 +129,30 @@ pub fn learn_once(name: &str, scenario: &Scenario, pretrain_cpg: bool, seed: u64
         pretrain_wall_seconds: pretrain_wall,
         episodes: progress.episodes,
         longest_walk_s: progress.longest_walk_s,
-        first_episodes_average_walk_s: super::learn::first_average(&progress, scenario.learning.average_episodes),
+        first_episodes_average_walk_s: super::learn::first_average(
+            &progress,
+            scenario.learning.average_episodes,
+        ),
     })
 }
 
 /// The table of runs, as CSV columns (booleans as 0/1, missing hours as NaN) and markdown.
 pub fn write_runs(out: &OutDir, name: &str, runs: &[RunResult]) -> Result<()> {
-    let mut table = Table::new(["run", "seed", "learned", "sim_hours_to_learn", "sim_hours", "wall_seconds", "pretrain_wall_seconds", "episodes", "longest_walk_s", "first_episodes_average_walk_s"], Vec::new())?;
+    let mut table = Table::new(
+        [
+            "run",
+            "seed",
+            "learned",
+            "sim_hours_to_learn",
+            "sim_hours",
+            "wall_seconds",
+            "pretrain_wall_seconds",
+            "episodes",
+            "longest_walk_s",
+            "first_episodes_average_walk_s",
+        ],
+        Vec::new(),
+    )?;
     let mut md = String::from("| variant | seed | learned | sim hours to learn | wall s | episodes | longest walk s | first episodes' average walk s |\n|---|---|---|---|---|---|---|---|\n");
     for (i, r) in runs.iter().enumerate() {
         table.push_row(vec![
@@ -111,7 +172,8 @@ pub fn write_runs(out: &OutDir, name: &str, runs: &[RunResult]) -> Result<()> {
             r.variant,
             r.seed,
             if r.learned { "yes" } else { "no" },
-            r.sim_hours_to_learn.map_or("-".to_string(), |h| format!("{h:.3}")),
+            r.sim_hours_to_learn
+                .map_or("-".to_string(), |h| format!("{h:.3}")),
             r.wall_seconds,
             r.episodes,
             r.longest_walk_s,
@@ -126,12 +188,23 @@ pub fn write_runs(out: &OutDir, name: &str, runs: &[RunResult]) -> Result<()> {
 
 pub fn run(args: AblateArgs, quiet: bool) -> Result<ExitCode> {
     let (base, seed) = super::scenario_and_seed(&args.common)?;
-    let names: Vec<String> = if args.variants.is_empty() { VARIANTS.iter().map(|s| s.to_string()).collect() } else { args.variants.clone() };
-    let variants: Vec<(String, Scenario, bool)> = names.iter().map(|n| variant(&base, n).map(|(s, p)| (n.clone(), s, p))).collect::<Result<_>>()?;
+    let names: Vec<String> = if args.variants.is_empty() {
+        VARIANTS.iter().map(|s| s.to_string()).collect()
+    } else {
+        args.variants.clone()
+    };
+    let variants: Vec<(String, Scenario, bool)> = names
+        .iter()
+        .map(|n| variant(&base, n).map(|(s, p)| (n.clone(), s, p)))
+        .collect::<Result<_>>()?;
     let out = OutDir::prepare(args.common.out.as_deref(), "ablate", &base.name, seed)?;
     out.scenario(&base, seed)?;
     let max_h = args.max_sim_hours.unwrap_or(base.learning.max_sim_hours);
-    let pb = crate::progress::bar((variants.len() * args.seeds.len()) as u64, "ablate [{bar:30}] {pos}/{len} runs {msg} {elapsed}", quiet);
+    let pb = crate::progress::bar(
+        (variants.len() * args.seeds.len()) as u64,
+        "ablate [{bar:30}] {pos}/{len} runs {msg} {elapsed}",
+        quiet,
+    );
     let mut runs = Vec::new();
     for (name, scenario, pretrain_cpg) in &variants {
         for &s in &args.seeds {
@@ -146,4 +219,25 @@ pub fn run(args: AblateArgs, quiet: bool) -> Result<ExitCode> {
         eprintln!("ablation table in {}", out.file("ablation.md").display());
     }
     Ok(ExitCode::SUCCESS)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn every_variant_of_the_paper_scenario_is_valid_and_keeps_the_minor_critics_under_5_percent() {
+        let base = Scenario::paper();
+        for name in VARIANTS {
+            let (s, pretrain_cpg) = variant(&base, name).unwrap();
+            assert_eq!(pretrain_cpg, name != "no_cpg_pretraining");
+            let minor = if s.energy.enabled {
+                s.critic.energy
+            } else {
+                0.0
+            } + if s.step.enabled { s.critic.step } else { 0.0 };
+            assert!(minor / s.critic_weight_total() < 0.05, "{name}");
+        }
+        assert!(variant(&base, "no_such_thing").is_err());
+    }
 }

@@ -13,20 +13,39 @@ pub fn run(args: BenchArgs, quiet: bool) -> Result<ExitCode> {
     let (scenario, seed) = super::scenario_and_seed(&args.common)?;
     let out = OutDir::prepare(args.common.out.as_deref(), "bench", &scenario.name, seed)?;
     out.scenario(&scenario, seed)?;
-    let pb = crate::progress::bar(args.seeds.len() as u64, "bench [{bar:30}] {pos}/{len} seeds {elapsed}", quiet);
+    let pb = crate::progress::bar(
+        args.seeds.len() as u64,
+        "bench [{bar:30}] {pos}/{len} seeds {elapsed}",
+        quiet,
+    );
     let mut runs = Vec::new();
     for &s in &args.seeds {
-        runs.push(learn_once("paper", &scenario, true, s, scenario.learning.max_sim_hours)?);
+        runs.push(learn_once(
+            "paper",
+            &scenario,
+            true,
+            s,
+            scenario.learning.max_sim_hours,
+        )?);
         write_runs(&out, "bench", &runs)?;
         pb.inc(1);
     }
     pb.finish_and_clear();
     let learned: Vec<_> = runs.iter().filter(|r| r.learned).collect();
     let mut walls: Vec<f64> = learned.iter().map(|r| r.wall_seconds).collect();
-    let mut hours: Vec<f64> = learned.iter().filter_map(|r| r.sim_hours_to_learn).collect();
+    let mut hours: Vec<f64> = learned
+        .iter()
+        .filter_map(|r| r.sim_hours_to_learn)
+        .collect();
     walls.sort_by(f64::total_cmp);
     hours.sort_by(f64::total_cmp);
-    let median = |v: &[f64]| if v.is_empty() { f64::NAN } else { v[v.len() / 2] };
+    let median = |v: &[f64]| {
+        if v.is_empty() {
+            f64::NAN
+        } else {
+            v[v.len() / 2]
+        }
+    };
     let summary = json!({
         "command": "bench",
         "seeds": args.seeds,
@@ -40,7 +59,18 @@ pub fn run(args: BenchArgs, quiet: bool) -> Result<ExitCode> {
     });
     out.json("summary.json", &summary)?;
     if !quiet {
-        eprintln!("{} of {} seeds learned; median wall {:.1} s, median {:.3} simulated h; table in {}", learned.len(), runs.len(), median(&walls), median(&hours), out.file("bench.md").display());
+        eprintln!(
+            "{} of {} seeds learned; median wall {:.1} s, median {:.3} simulated h; table in {}",
+            learned.len(),
+            runs.len(),
+            median(&walls),
+            median(&hours),
+            out.file("bench.md").display()
+        );
     }
-    Ok(if learned.len() == runs.len() { ExitCode::SUCCESS } else { ExitCode::from(1) })
+    Ok(if learned.len() == runs.len() {
+        ExitCode::SUCCESS
+    } else {
+        ExitCode::from(1)
+    })
 }

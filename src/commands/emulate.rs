@@ -20,23 +20,37 @@ pub fn run(args: EmulateArgs, _quiet: bool) -> Result<ExitCode> {
         None => Scenario::hardware(),
     };
     let seed = args.seed.unwrap_or(scenario.seed);
-    let options = EmulatorOptions { fault_rate: args.fault_rate, ..EmulatorOptions::default() };
-    let mut emulator = Emulator::with_options(scenario.robot.clone(), scenario.sim.clone(), seed, options)?;
+    let options = EmulatorOptions {
+        fault_rate: args.fault_rate,
+        ..EmulatorOptions::default()
+    };
+    let mut emulator =
+        Emulator::with_options(scenario.robot.clone(), scenario.sim.clone(), seed, options)?;
     let mut pty = open_pty()?;
     let stop = Arc::new(AtomicBool::new(false));
     let flag = stop.clone();
-    ctrlc::set_handler(move || flag.store(true, Ordering::SeqCst)).context("cannot install the Ctrl-C handler")?;
+    ctrlc::set_handler(move || flag.store(true, Ordering::SeqCst))
+        .context("cannot install the Ctrl-C handler")?;
     {
         let mut stdout = std::io::stdout().lock();
         writeln!(stdout, "{}", pty.slave_path())?;
         stdout.flush()?;
     }
-    eprintln!("emulating `{}` (scenario {}, seed {seed}, fault rate {}) on {}", scenario.robot.model, scenario.name, args.fault_rate, pty.slave_path());
+    eprintln!(
+        "emulating `{}` (scenario {}, seed {seed}, fault rate {}) on {}",
+        scenario.robot.model,
+        scenario.name,
+        args.fault_rate,
+        pty.slave_path()
+    );
     let report = emulator.run(&mut pty, &stop)?;
     let ended = match report.ended {
         Ended::HostHungUp => "the host hung up",
         Ended::Stopped => "stopped",
     };
-    eprintln!("emulator: {ended}; {}", serde_json::to_string(&report.stats)?);
+    eprintln!(
+        "emulator: {ended}; {}",
+        serde_json::to_string(&report.stats)?
+    );
     Ok(ExitCode::SUCCESS)
 }

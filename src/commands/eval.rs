@@ -16,7 +16,9 @@ use anyhow::Result;
 use biped_control::episode::{run_episode, Schedule};
 use biped_control::{Controller, Mode, StepRecord};
 use biped_report::{Dot, Frame, Panel, PictureSpec, PlotSpec, Segment, Table};
-use biped_robot::{joint_index, JointKind, JointTargets, Leg, Readings, Reset, Robot, RobotError, RobotParams};
+use biped_robot::{
+    joint_index, JointKind, JointTargets, Leg, Readings, Reset, Robot, RobotError, RobotParams,
+};
 use biped_sim::{GroundTruth, Simulator, Skeleton};
 use serde_json::json;
 use std::process::ExitCode;
@@ -33,7 +35,13 @@ pub struct RecordingSim {
 
 impl RecordingSim {
     pub fn new(sim: Simulator, skeleton_every: usize) -> Self {
-        RecordingSim { sim, truths: Vec::new(), skeletons: Vec::new(), skeleton_every: skeleton_every.max(1), steps: 0 }
+        RecordingSim {
+            sim,
+            truths: Vec::new(),
+            skeletons: Vec::new(),
+            skeleton_every: skeleton_every.max(1),
+            steps: 0,
+        }
     }
 
     fn record(&mut self) {
@@ -82,10 +90,16 @@ pub struct GaitMeasures {
 
 /// Measure the gait from the ground truth of a walk (see the module docs).
 pub fn measure_gait(truths: &[GroundTruth], weight_n: f64, walk_s: f64) -> GaitMeasures {
-    let Some(first) = truths.first() else { return GaitMeasures::default() };
+    let Some(first) = truths.first() else {
+        return GaitMeasures::default();
+    };
     let last = truths.last().unwrap_or(first);
     let distance = last.hip_x_m - first.hip_x_m;
-    let dt = if truths.len() > 1 { (last.time_s - first.time_s) / (truths.len() - 1) as f64 } else { 0.01 };
+    let dt = if truths.len() > 1 {
+        (last.time_s - first.time_s) / (truths.len() - 1) as f64
+    } else {
+        0.01
+    };
     let quiet_needed = (0.05 / dt).ceil() as usize;
     let mut below = [0usize; 2];
     let mut touchdowns: Vec<(usize, f64, f64)> = Vec::new();
@@ -128,7 +142,13 @@ pub fn measure_gait(truths: &[GroundTruth], weight_n: f64, walk_s: f64) -> GaitM
         last_x[leg] = Some(x);
         last_t[leg] = Some(t);
     }
-    let mean = |v: &[f64]| if v.is_empty() { 0.0 } else { v.iter().sum::<f64>() / v.len() as f64 };
+    let mean = |v: &[f64]| {
+        if v.is_empty() {
+            0.0
+        } else {
+            v.iter().sum::<f64>() / v.len() as f64
+        }
+    };
     GaitMeasures {
         distance_m: distance,
         mean_speed_m_s: if walk_s > 0.0 { distance / walk_s } else { 0.0 },
@@ -155,10 +175,27 @@ fn frame(t_s: f64, skeleton: &Skeleton) -> Frame {
     let segments = skeleton
         .segments
         .iter()
-        .map(|(name, a, b)| Segment { a: (a[0], a[1]), b: (b[0], b[1]), width_px: if *name == "torso" { 5 } else { 3 }, color: color(name) })
+        .map(|(name, a, b)| Segment {
+            a: (a[0], a[1]),
+            b: (b[0], b[1]),
+            width_px: if *name == "torso" { 5 } else { 3 },
+            color: color(name),
+        })
         .collect();
-    let dots = skeleton.wheels.iter().map(|(c, _r)| Dot { at: (c[0], c[1]), radius_px: 6, color: (90, 90, 90) }).collect();
-    Frame { t_s, segments, dots }
+    let dots = skeleton
+        .wheels
+        .iter()
+        .map(|(c, _r)| Dot {
+            at: (c[0], c[1]),
+            radius_px: 6,
+            color: (90, 90, 90),
+        })
+        .collect();
+    Frame {
+        t_s,
+        segments,
+        dots,
+    }
 }
 
 pub fn run(args: EvalArgs, quiet: bool) -> Result<ExitCode> {
@@ -177,9 +214,18 @@ pub fn run(args: EvalArgs, quiet: bool) -> Result<ExitCode> {
     let sim = Simulator::new(scenario.robot.clone(), scenario.sim.clone(), seed)?;
     let mut robot = RecordingSim::new(sim, 10);
     let g = &checkpoint.scenario.gait;
-    let schedule = Schedule { duration_s: args.duration, step_length_m: g.step_length_m, period_s: g.period_s, ramp_s: g.ramp_s.min(args.duration / 2.0) };
+    let schedule = Schedule {
+        duration_s: args.duration,
+        step_length_m: g.step_length_m,
+        period_s: g.period_s,
+        ramp_s: g.ramp_s.min(args.duration / 2.0),
+    };
     let mut records: Vec<StepRecord> = Vec::new();
-    let pb = crate::progress::bar((args.duration / scenario.robot.control_period_s) as u64, "eval [{bar:40}] {pos}/{len} periods {elapsed}", quiet);
+    let pb = crate::progress::bar(
+        (args.duration / scenario.robot.control_period_s) as u64,
+        "eval [{bar:40}] {pos}/{len} periods {elapsed}",
+        quiet,
+    );
     let summary = run_episode(&mut robot, &mut controller, &schedule, seed, &mut |r, _| {
         records.push(*r);
         pb.inc(1);
@@ -189,30 +235,95 @@ pub fn run(args: EvalArgs, quiet: bool) -> Result<ExitCode> {
     let gait = measure_gait(&robot.truths, weight, summary.walk_s);
 
     // Figures 15-18 (feet, from encoders, as the paper's hardware plots), 22-23.
-    let mut feet = Table::new(["t_s", "right_x_m", "right_y_m", "left_x_m", "left_y_m"], Vec::new())?;
+    let mut feet = Table::new(
+        ["t_s", "right_x_m", "right_y_m", "left_x_m", "left_y_m"],
+        Vec::new(),
+    )?;
     let mut height = Table::new(["t_s", "body_height_m"], Vec::new())?;
     let threshold = checkpoint.scenario.posture.threshold_rad;
     let mut posture = Table::new(["t_s", "posture_rad", "minus_threshold_rad"], Vec::new())?;
     for r in &records {
         let s = &r.ctx.sensors;
-        feet.push_row(vec![r.ctx.time_s, s.feet[0].x_m, s.feet[0].y_m, s.feet[1].x_m, s.feet[1].y_m])?;
+        feet.push_row(vec![
+            r.ctx.time_s,
+            s.feet[0].x_m,
+            s.feet[0].y_m,
+            s.feet[1].x_m,
+            s.feet[1].y_m,
+        ])?;
         height.push_row(vec![r.ctx.time_s, s.body_height_m])?;
         posture.push_row(vec![r.ctx.time_s, s.posture_rad, -threshold])?;
     }
     let pick = |cols: &[&str]| -> Result<Table> {
-        let idx: Vec<usize> = cols.iter().map(|c| feet.column_index(c).expect("known column")).collect();
-        Ok(Table::new(cols.iter().copied(), feet.rows.iter().map(|row| idx.iter().map(|&i| row[i]).collect()).collect())?)
+        let idx: Vec<usize> = cols
+            .iter()
+            .map(|c| feet.column_index(c).expect("known column"))
+            .collect();
+        Ok(Table::new(
+            cols.iter().copied(),
+            feet.rows
+                .iter()
+                .map(|row| idx.iter().map(|&i| row[i]).collect())
+                .collect(),
+        )?)
     };
-    let two = |title: &str, a: &str, b: &str| PlotSpec::new(title, "t (s)", vec![Panel::new("x relative to hip (m)").series(&[a]), Panel::new("height above ground (m)").series(&[b])]);
-    out.figure("fig15", &pick(&["t_s", "right_x_m", "right_y_m"])?, &two("Figure 15: right foot", "right_x_m", "right_y_m"))?;
-    out.figure("fig16", &pick(&["t_s", "left_x_m", "left_y_m"])?, &two("Figure 16: left foot", "left_x_m", "left_y_m"))?;
-    out.figure("fig17", &pick(&["t_s", "right_x_m", "left_x_m"])?, &PlotSpec::new("Figure 17: feet x", "t (s)", vec![Panel::new("x relative to hip (m)")]))?;
-    out.figure("fig18", &pick(&["t_s", "right_y_m", "left_y_m"])?, &PlotSpec::new("Figure 18: feet y", "t (s)", vec![Panel::new("height above ground (m)")]))?;
-    out.figure("fig22", &height, &PlotSpec::new("Figure 22: body height", "t (s)", vec![Panel::new("hip height (m)")]))?;
+    let two = |title: &str, a: &str, b: &str| {
+        PlotSpec::new(
+            title,
+            "t (s)",
+            vec![
+                Panel::new("x relative to hip (m)").series(&[a]),
+                Panel::new("height above ground (m)").series(&[b]),
+            ],
+        )
+    };
+    out.figure(
+        "fig15",
+        &pick(&["t_s", "right_x_m", "right_y_m"])?,
+        &two("Figure 15: right foot", "right_x_m", "right_y_m"),
+    )?;
+    out.figure(
+        "fig16",
+        &pick(&["t_s", "left_x_m", "left_y_m"])?,
+        &two("Figure 16: left foot", "left_x_m", "left_y_m"),
+    )?;
+    out.figure(
+        "fig17",
+        &pick(&["t_s", "right_x_m", "left_x_m"])?,
+        &PlotSpec::new(
+            "Figure 17: feet x",
+            "t (s)",
+            vec![Panel::new("x relative to hip (m)")],
+        ),
+    )?;
+    out.figure(
+        "fig18",
+        &pick(&["t_s", "right_y_m", "left_y_m"])?,
+        &PlotSpec::new(
+            "Figure 18: feet y",
+            "t (s)",
+            vec![Panel::new("height above ground (m)")],
+        ),
+    )?;
+    out.figure(
+        "fig22",
+        &height,
+        &PlotSpec::new(
+            "Figure 22: body height",
+            "t (s)",
+            vec![Panel::new("hip height (m)")],
+        ),
+    )?;
     out.figure(
         "fig23",
         &posture,
-        &PlotSpec::new("Figure 23: body posture (the -pi/20 line: the posture guardian's threshold)", "t (s)", vec![Panel::new("posture (rad, positive leaning back)").series(&["posture_rad"]).reference_line(-threshold, "-pi/20")]),
+        &PlotSpec::new(
+            "Figure 23: body posture (the -pi/20 line: the posture guardian's threshold)",
+            "t (s)",
+            vec![Panel::new("posture (rad, positive leaning back)")
+                .series(&["posture_rad"])
+                .reference_line(-threshold, "-pi/20")],
+        ),
     )?;
     // Figures 19-21, learned side: the commands issued over one gait period in the middle of
     // the walk, beside the ideal gait and the CPG's own output.
@@ -220,16 +331,35 @@ pub fn run(args: EvalArgs, quiet: bool) -> Result<ExitCode> {
 
     if !args.no_pictures && !robot.skeletons.is_empty() {
         let every = (robot.skeletons.len() / 40).max(1);
-        let chrono: Vec<Frame> = robot.skeletons.iter().step_by(every).map(|(t, s)| frame(*t, s)).collect();
-        let mut spec = PictureSpec::new(format!("biped walk, {} s (every {:.1} s)", summary.walk_s, every as f64 * 0.1));
+        let chrono: Vec<Frame> = robot
+            .skeletons
+            .iter()
+            .step_by(every)
+            .map(|(t, s)| frame(*t, s))
+            .collect();
+        let mut spec = PictureSpec::new(format!(
+            "biped walk, {} s (every {:.1} s)",
+            summary.walk_s,
+            every as f64 * 0.1
+        ));
         spec.px_per_m = 300.0;
         if let Some(w) = biped_report::chronophotograph(out.file("walk.png"), &chrono, &spec)? {
             eprintln!("warning: walk.png has no text: {w}");
         }
         let gif_every = (robot.skeletons.len() / biped_report::MAX_GIF_FRAMES).max(1);
-        let frames: Vec<Frame> = robot.skeletons.iter().step_by(gif_every).map(|(t, s)| frame(*t, s)).collect();
+        let frames: Vec<Frame> = robot
+            .skeletons
+            .iter()
+            .step_by(gif_every)
+            .map(|(t, s)| frame(*t, s))
+            .collect();
         let delay_ms = (gif_every as f64 * 100.0) as u32;
-        if let Some(w) = biped_report::animation_gif(out.file("walk.gif"), &frames, &PictureSpec::new("biped walk"), delay_ms)? {
+        if let Some(w) = biped_report::animation_gif(
+            out.file("walk.gif"),
+            &frames,
+            &PictureSpec::new("biped walk"),
+            delay_ms,
+        )? {
             eprintln!("warning: walk.gif has no text: {w}");
         }
     }
@@ -237,7 +367,16 @@ pub fn run(args: EvalArgs, quiet: bool) -> Result<ExitCode> {
     let mut walks = vec![summary.walk_s];
     for episode in 1..args.episodes {
         let seed_e = biped_control::learning::episode_seed(seed, episode as u64);
-        walks.push(run_episode(&mut robot, &mut controller, &schedule, seed_e, &mut |_, _| {})?.walk_s);
+        walks.push(
+            run_episode(
+                &mut robot,
+                &mut controller,
+                &schedule,
+                seed_e,
+                &mut |_, _| {},
+            )?
+            .walk_s,
+        );
     }
     let average_walk = walks.iter().sum::<f64>() / walks.len() as f64;
     let fell = summary.failure.is_some();
@@ -277,12 +416,20 @@ pub fn run(args: EvalArgs, quiet: bool) -> Result<ExitCode> {
             out.dir().display()
         );
     }
-    Ok(if fell { ExitCode::from(1) } else { ExitCode::SUCCESS })
+    Ok(if fell {
+        ExitCode::from(1)
+    } else {
+        ExitCode::SUCCESS
+    })
 }
 
 /// The learned side of Figures 19-21: the right leg's commands over one gait period from the
 /// middle of the walk (or the last full period before a fall), with the ideal gait beside.
-fn write_learned_commands(out: &OutDir, scenario: &biped_control::Scenario, records: &[StepRecord]) -> Result<()> {
+fn write_learned_commands(
+    out: &OutDir,
+    scenario: &biped_control::Scenario,
+    records: &[StepRecord],
+) -> Result<()> {
     let g = &scenario.gait;
     let dt = scenario.robot.control_period_s;
     let per_period = (g.period_s / dt).round() as usize;
@@ -296,15 +443,41 @@ fn write_learned_commands(out: &OutDir, scenario: &biped_control::Scenario, reco
         start -= 1;
     }
     let span = &records[start..(start + per_period).min(records.len())];
-    for (number, kind) in [(19, JointKind::Hip), (20, JointKind::Knee), (21, JointKind::Ankle)] {
+    for (number, kind) in [
+        (19, JointKind::Hip),
+        (20, JointKind::Knee),
+        (21, JointKind::Ankle),
+    ] {
         let name = kind.name();
         let j = joint_index(Leg::Right, kind);
-        let mut table = Table::new(["t_s".to_string(), format!("ideal_{name}_rad"), format!("learned_{name}_rad"), format!("learned_cpg_{name}_rad")], Vec::new())?;
+        let mut table = Table::new(
+            [
+                "t_s".to_string(),
+                format!("ideal_{name}_rad"),
+                format!("learned_{name}_rad"),
+                format!("learned_cpg_{name}_rad"),
+            ],
+            Vec::new(),
+        )?;
         for r in span {
-            let ideal = biped_control::gait::ideal_joints(&scenario.robot, r.ctx.phase, r.ctx.step_length_m, g.step_height_m)?;
-            table.push_row(vec![r.ctx.time_s - span[0].ctx.time_s, ideal[j], r.targets_rad[j], r.ctx.cpg_rad[j]])?;
+            let ideal = biped_control::gait::ideal_joints(
+                &scenario.robot,
+                r.ctx.phase,
+                r.ctx.step_length_m,
+                g.step_height_m,
+            )?;
+            table.push_row(vec![
+                r.ctx.time_s - span[0].ctx.time_s,
+                ideal[j],
+                r.targets_rad[j],
+                r.ctx.cpg_rad[j],
+            ])?;
         }
-        let spec = PlotSpec::new(format!("Figure {number}: ideal vs learned commands, right {name}"), "t (s)", vec![Panel::new(format!("{name} (rad)"))]);
+        let spec = PlotSpec::new(
+            format!("Figure {number}: ideal vs learned commands, right {name}"),
+            "t (s)",
+            vec![Panel::new(format!("{name} (rad)"))],
+        );
         out.figure(&format!("fig{number}"), &table, &spec)?;
     }
     Ok(())

@@ -20,26 +20,47 @@ pub fn run(args: FiguresArgs, quiet: bool) -> Result<ExitCode> {
         match n {
             25 => {
                 let t = biped_learn::figures::fig25();
-                let spec = PlotSpec::new("Figure 25: Self Scaling Reinforcement r_hat(r) for three ranges rmax - rmin", "r", vec![Panel::new("r_hat")]);
+                let spec = PlotSpec::new(
+                    "Figure 25: Self Scaling Reinforcement r_hat(r) for three ranges rmax - rmin",
+                    "r",
+                    vec![Panel::new("r_hat")],
+                );
                 out.figure("fig25", &Table::new(t.0, t.1)?, &spec)?;
             }
             26 => {
                 let t = biped_learn::figures::fig26(2000, seed);
-                let spec = PlotSpec::new("Figure 26: SSR convergence of rmax and rmin", "time step", vec![Panel::new("reinforcement")]);
+                let spec = PlotSpec::new(
+                    "Figure 26: SSR convergence of rmax and rmin",
+                    "time step",
+                    vec![Panel::new("reinforcement")],
+                );
                 out.figure("fig26", &Table::new(t.0, t.1)?, &spec)?;
             }
             27 => {
                 let t = biped_learn::figures::fig27();
-                let spec = PlotSpec::new("Figure 27(b): output of the three-layer CMAC with a03 = a12 = a22 = 1", "x", vec![Panel::new("a(x)")]);
+                let spec = PlotSpec::new(
+                    "Figure 27(b): output of the three-layer CMAC with a03 = a12 = a22 = 1",
+                    "x",
+                    vec![Panel::new("a(x)")],
+                );
                 out.figure("fig27", &Table::new(t.0, t.1)?, &spec)?;
             }
             11 => {
                 let g = &scenario.gait;
-                let (cols, rows) = biped_control::figures::fig11(&scenario.robot, g.step_length_m, g.period_s, g.step_height_m, 240);
+                let (cols, rows) = biped_control::figures::fig11(
+                    &scenario.robot,
+                    g.step_length_m,
+                    g.period_s,
+                    g.step_height_m,
+                    240,
+                );
                 let spec = PlotSpec::new(
                     "Figure 11: ideal foot positions",
                     "t (s)",
-                    vec![Panel::new("x relative to hip (m)").series(&["right_x_m", "left_x_m"]), Panel::new("height above ground (m)").series(&["right_y_m", "left_y_m"])],
+                    vec![
+                        Panel::new("x relative to hip (m)").series(&["right_x_m", "left_x_m"]),
+                        Panel::new("height above ground (m)").series(&["right_y_m", "left_y_m"]),
+                    ],
                 );
                 out.figure("fig11", &Table::new(cols, rows)?, &spec)?;
             }

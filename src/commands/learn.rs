@@ -25,7 +25,8 @@ use std::time::Instant;
 /// Load a checkpoint file, with errors naming it.
 pub fn load_checkpoint(path: &Path) -> Result<Checkpoint> {
     let label = path.display().to_string();
-    let text = std::fs::read_to_string(path).with_context(|| format!("cannot read checkpoint {label}"))?;
+    let text =
+        std::fs::read_to_string(path).with_context(|| format!("cannot read checkpoint {label}"))?;
     Ok(Checkpoint::from_json(&label, &text)?)
 }
 
@@ -53,7 +54,8 @@ pub fn scenario_for(checkpoint: &Checkpoint, override_path: Option<&Path>) -> Re
 pub fn interrupt_flag() -> Result<Arc<AtomicBool>> {
     let flag = Arc::new(AtomicBool::new(false));
     let f = flag.clone();
-    ctrlc::set_handler(move || f.store(true, Ordering::SeqCst)).context("cannot install the Ctrl-C handler")?;
+    ctrlc::set_handler(move || f.store(true, Ordering::SeqCst))
+        .context("cannot install the Ctrl-C handler")?;
     Ok(flag)
 }
 
@@ -67,7 +69,10 @@ pub fn run(args: LearnArgs, quiet: bool) -> Result<ExitCode> {
         None => None,
     };
     let (scenario, seed) = match &from {
-        Some(c) => (scenario_for(c, args.common.scenario.as_deref())?, args.common.seed.unwrap_or(c.seed)),
+        Some(c) => (
+            scenario_for(c, args.common.scenario.as_deref())?,
+            args.common.seed.unwrap_or(c.seed),
+        ),
         None => super::scenario_and_seed(&args.common)?,
     };
     let out = OutDir::prepare(args.common.out.as_deref(), "learn", &scenario.name, seed)?;
@@ -87,35 +92,61 @@ pub fn run(args: LearnArgs, quiet: bool) -> Result<ExitCode> {
     controller.load(&checkpoint.controller)?;
     let mut progress = checkpoint.progress.clone();
     let mut sim = Simulator::new(scenario.robot.clone(), scenario.sim.clone(), seed)?;
-    let max_s = args.max_sim_hours.unwrap_or(scenario.learning.max_sim_hours) * 3600.0;
+    let max_s = args
+        .max_sim_hours
+        .unwrap_or(scenario.learning.max_sim_hours)
+        * 3600.0;
 
-    let pb = crate::progress::bar((max_s / 60.0).ceil() as u64, "learn [{bar:30}] {msg} {elapsed}", quiet);
+    let pb = crate::progress::bar(
+        (max_s / 60.0).ceil() as u64,
+        "learn [{bar:30}] {msg} {elapsed}",
+        quiet,
+    );
     let every = scenario.learning.checkpoint_every_sim_s;
     let mut next_checkpoint = progress.walking_s + every;
     let save = |progress: &Progress, controller: &Controller, stage: Stage| -> Result<()> {
-        let c = Checkpoint::new(stage, &scenario, seed, controller.save(), progress.clone(), pretrain_report.clone());
+        let c = Checkpoint::new(
+            stage,
+            &scenario,
+            seed,
+            controller.save(),
+            progress.clone(),
+            pretrain_report.clone(),
+        );
         out.json("checkpoint.json", &c)
     };
     let n_avg = scenario.learning.average_episodes;
     let mut save_error = None;
-    learning::learn(&mut sim, &mut controller, &scenario, seed, &mut progress, max_s, &mut |p, c| {
-        pb.set_position((p.walking_s / 60.0) as u64);
-        pb.set_message(format!(
-            "{:.3} sim h, {} episodes, average walk {:.1} s, longest {:.1} s",
-            p.walking_s / 3600.0,
-            p.episodes,
-            p.average_walk_s(n_avg),
-            p.longest_walk_s
-        ));
-        if p.walking_s >= next_checkpoint {
-            next_checkpoint = p.walking_s + every;
-            if let Err(e) = save(p, c, Stage::LearnedSim) {
-                save_error = Some(e);
-                return Ok(Flow::Stop);
+    learning::learn(
+        &mut sim,
+        &mut controller,
+        &scenario,
+        seed,
+        &mut progress,
+        max_s,
+        &mut |p, c| {
+            pb.set_position((p.walking_s / 60.0) as u64);
+            pb.set_message(format!(
+                "{:.3} sim h, {} episodes, average walk {:.1} s, longest {:.1} s",
+                p.walking_s / 3600.0,
+                p.episodes,
+                p.average_walk_s(n_avg),
+                p.longest_walk_s
+            ));
+            if p.walking_s >= next_checkpoint {
+                next_checkpoint = p.walking_s + every;
+                if let Err(e) = save(p, c, Stage::LearnedSim) {
+                    save_error = Some(e);
+                    return Ok(Flow::Stop);
+                }
             }
-        }
-        Ok(if interrupted.load(Ordering::SeqCst) { Flow::Stop } else { Flow::Continue })
-    })?;
+            Ok(if interrupted.load(Ordering::SeqCst) {
+                Flow::Stop
+            } else {
+                Flow::Continue
+            })
+        },
+    )?;
     pb.finish_and_clear();
     if let Some(e) = save_error {
         return Err(e);
@@ -151,10 +182,19 @@ pub fn run(args: LearnArgs, quiet: bool) -> Result<ExitCode> {
                 out.dir().display()
             );
         } else {
-            eprintln!("not learned after {:.3} simulated hours; longest walk {:.1} s; outputs in {}", progress.walking_s / 3600.0, progress.longest_walk_s, out.dir().display());
+            eprintln!(
+                "not learned after {:.3} simulated hours; longest walk {:.1} s; outputs in {}",
+                progress.walking_s / 3600.0,
+                progress.longest_walk_s,
+                out.dir().display()
+            );
         }
     }
-    Ok(if progress.learned { ExitCode::SUCCESS } else { ExitCode::from(1) })
+    Ok(if progress.learned {
+        ExitCode::SUCCESS
+    } else {
+        ExitCode::from(1)
+    })
 }
 
 /// Mean walk of the first `n` episodes: the pre-trained controller, before learning has had
@@ -169,20 +209,47 @@ pub fn first_average(p: &Progress, n: usize) -> f64 {
 }
 
 /// Figure 13 (or 14 on hardware) and Figure 24 from a run's episodes.
-pub fn write_learning_figures(out: &OutDir, p: &Progress, n_avg: usize, hardware: bool) -> Result<()> {
+pub fn write_learning_figures(
+    out: &OutDir,
+    p: &Progress,
+    n_avg: usize,
+    hardware: bool,
+) -> Result<()> {
     let mut curve = if hardware {
-        Table::new(["walking_time_h", "average_walk_s", "longest_walk_s", "dead_time_h"], Vec::new())?
+        Table::new(
+            [
+                "walking_time_h",
+                "average_walk_s",
+                "longest_walk_s",
+                "dead_time_h",
+            ],
+            Vec::new(),
+        )?
     } else {
-        Table::new(["learning_time_h", "average_walk_s", "longest_walk_s"], Vec::new())?
+        Table::new(
+            ["learning_time_h", "average_walk_s", "longest_walk_s"],
+            Vec::new(),
+        )?
     };
-    let mut posture = Table::new(["learning_time_h", "posture_intervention_fraction", "episode_posture_intervention_fraction"], Vec::new())?;
+    let mut posture = Table::new(
+        [
+            "learning_time_h",
+            "posture_intervention_fraction",
+            "episode_posture_intervention_fraction",
+        ],
+        Vec::new(),
+    )?;
     let (mut longest, mut dead) = (0.0f64, 0.0);
     for (i, row) in p.rows.iter().enumerate() {
         longest = longest.max(row.walk_s);
         dead += row.dead_time_s;
         let tail = &p.rows[(i + 1).saturating_sub(n_avg)..=i];
         let avg = tail.iter().map(|r| r.walk_s).sum::<f64>() / tail.len() as f64;
-        let frac = tail.iter().map(|r| r.posture_fraction * r.walk_s).sum::<f64>() / tail.iter().map(|r| r.walk_s).sum::<f64>().max(1e-9);
+        let frac = tail
+            .iter()
+            .map(|r| r.posture_fraction * r.walk_s)
+            .sum::<f64>()
+            / tail.iter().map(|r| r.walk_s).sum::<f64>().max(1e-9);
         let t_h = row.end_s / 3600.0;
         if hardware {
             curve.push_row(vec![t_h, avg, longest, dead / 3600.0])?;
@@ -192,11 +259,23 @@ pub fn write_learning_figures(out: &OutDir, p: &Progress, n_avg: usize, hardware
         posture.push_row(vec![t_h, frac, row.posture_fraction])?;
     }
     let (name, title, x) = if hardware {
-        ("fig14", "Figure 14: learning curve on the robot", "walking time (h)")
+        (
+            "fig14",
+            "Figure 14: learning curve on the robot",
+            "walking time (h)",
+        )
     } else {
-        ("fig13", "Figure 13: CPG learning curve (simulator)", "learning time (simulated h)")
+        (
+            "fig13",
+            "Figure 13: CPG learning curve (simulator)",
+            "learning time (simulated h)",
+        )
     };
-    let spec = PlotSpec::new(title, x, vec![Panel::new("walk time (s)").series(&["average_walk_s", "longest_walk_s"])]);
+    let spec = PlotSpec::new(
+        title,
+        x,
+        vec![Panel::new("walk time (s)").series(&["average_walk_s", "longest_walk_s"])],
+    );
     out.figure(name, &curve, &spec)?;
     let spec = PlotSpec::new(
         format!("Figure 24: posture constraint intervention frequency (average of the last {n_avg} episodes)"),

@@ -13,7 +13,7 @@ use anyhow::{bail, Result};
 use biped_control::checkpoint::{Checkpoint, Stage};
 use biped_control::episode::{run_episode, Schedule};
 use biped_control::learning::{self, Flow};
-use biped_control::{Controller, ControlError, Mode};
+use biped_control::{ControlError, Controller, Mode};
 use biped_hw::{ConsoleOperator, Pacing, Restart, SerialOptions, SerialRobot};
 use biped_report::{Panel, PlotSpec, Table};
 use biped_robot::RobotError;
@@ -24,15 +24,34 @@ use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::Arc;
 use std::time::Instant;
 
-fn open(port: &Path, scenario: &biped_control::Scenario, baud: u32, no_pacing: bool, auto_reset: bool, stop: Arc<AtomicBool>) -> Result<SerialRobot> {
+fn open(
+    port: &Path,
+    scenario: &biped_control::Scenario,
+    baud: u32,
+    no_pacing: bool,
+    auto_reset: bool,
+    stop: Arc<AtomicBool>,
+) -> Result<SerialRobot> {
     let options = SerialOptions {
         baud_rate: baud,
-        pacing: if no_pacing { Pacing::AsFastAsReplies } else { Pacing::RealTime },
-        restart: if auto_reset { Restart::StandUpRequest } else { Restart::Operator(Box::new(ConsoleOperator)) },
+        pacing: if no_pacing {
+            Pacing::AsFastAsReplies
+        } else {
+            Pacing::RealTime
+        },
+        restart: if auto_reset {
+            Restart::StandUpRequest
+        } else {
+            Restart::Operator(Box::new(ConsoleOperator))
+        },
         stop: Some(stop),
         ..SerialOptions::default()
     };
-    Ok(SerialRobot::open(&port.display().to_string(), scenario.robot.clone(), options)?)
+    Ok(SerialRobot::open(
+        &port.display().to_string(),
+        scenario.robot.clone(),
+        options,
+    )?)
 }
 
 pub fn run(args: LearnArgs, quiet: bool) -> Result<ExitCode> {
@@ -47,26 +66,66 @@ pub fn run(args: LearnArgs, quiet: bool) -> Result<ExitCode> {
     let out = OutDir::prepare(args.common.out.as_deref(), "learn-hw", &scenario.name, seed)?;
     out.scenario(&scenario, seed)?;
     let stop = interrupt_flag()?;
-    let mut robot = open(&port, &scenario, args.baud, args.no_pacing, args.auto_reset, stop.clone())?;
+    let mut robot = open(
+        &port,
+        &scenario,
+        args.baud,
+        args.no_pacing,
+        args.auto_reset,
+        stop.clone(),
+    )?;
     let started = Instant::now();
     let mut controller = Controller::new(&scenario, seed)?;
     controller.load(&checkpoint.controller)?;
     // The hardware phase starts its own learning curve (Figure 14).
-    let mut progress = if checkpoint.stage == Stage::LearnedHardware { checkpoint.progress.clone() } else { Default::default() };
+    let mut progress = if checkpoint.stage == Stage::LearnedHardware {
+        checkpoint.progress.clone()
+    } else {
+        Default::default()
+    };
     let max_s = args.max_hours.unwrap_or(scenario.learning.max_sim_hours) * 3600.0;
     let n_avg = scenario.learning.average_episodes;
-    let pb = crate::progress::bar((max_s / 60.0).ceil() as u64, "learn --hw [{bar:30}] {msg} {elapsed}", quiet);
-    let result = learning::learn(&mut robot, &mut controller, &scenario, seed, &mut progress, max_s, &mut |p, _| {
-        pb.set_position((p.walking_s / 60.0) as u64);
-        pb.set_message(format!("{:.3} h walking, {:.3} h dead, {} episodes, average walk {:.1} s", p.walking_s / 3600.0, p.dead_s / 3600.0, p.episodes, p.average_walk_s(n_avg)));
-        Ok(if stop.load(Ordering::SeqCst) { Flow::Stop } else { Flow::Continue })
-    });
+    let pb = crate::progress::bar(
+        (max_s / 60.0).ceil() as u64,
+        "learn --hw [{bar:30}] {msg} {elapsed}",
+        quiet,
+    );
+    let result = learning::learn(
+        &mut robot,
+        &mut controller,
+        &scenario,
+        seed,
+        &mut progress,
+        max_s,
+        &mut |p, _| {
+            pb.set_position((p.walking_s / 60.0) as u64);
+            pb.set_message(format!(
+                "{:.3} h walking, {:.3} h dead, {} episodes, average walk {:.1} s",
+                p.walking_s / 3600.0,
+                p.dead_s / 3600.0,
+                p.episodes,
+                p.average_walk_s(n_avg)
+            ));
+            Ok(if stop.load(Ordering::SeqCst) {
+                Flow::Stop
+            } else {
+                Flow::Continue
+            })
+        },
+    );
     pb.finish_and_clear();
     // Torque off before anything else, whatever happened.
     let stopped = robot.emergency_stop();
     let stats = robot.stats();
     let interrupted = matches!(result, Err(ControlError::Robot(RobotError::Interrupted(_))));
-    let c = Checkpoint::new(Stage::LearnedHardware, &scenario, seed, controller.save(), progress.clone(), checkpoint.pretrain.clone());
+    let c = Checkpoint::new(
+        Stage::LearnedHardware,
+        &scenario,
+        seed,
+        controller.save(),
+        progress.clone(),
+        checkpoint.pretrain.clone(),
+    );
     out.json("checkpoint.json", &c)?;
     write_learning_figures(&out, &progress, n_avg, true)?;
     let summary = json!({
@@ -98,14 +157,22 @@ pub fn run(args: LearnArgs, quiet: bool) -> Result<ExitCode> {
     if !quiet {
         eprintln!(
             "{} after {:.3} h walking and {:.3} h dead time ({} episodes); outputs in {}",
-            if progress.learned { "learned" } else { "not learned" },
+            if progress.learned {
+                "learned"
+            } else {
+                "not learned"
+            },
             progress.walking_s / 3600.0,
             progress.dead_s / 3600.0,
             progress.episodes,
             out.dir().display()
         );
     }
-    Ok(if progress.learned { ExitCode::SUCCESS } else { ExitCode::from(1) })
+    Ok(if progress.learned {
+        ExitCode::SUCCESS
+    } else {
+        ExitCode::from(1)
+    })
 }
 
 /// `biped eval --hw PORT`: walks on the robot with learning off and sigma 0, `episodes` times;
@@ -117,21 +184,58 @@ pub fn eval(args: EvalArgs, checkpoint: Checkpoint, quiet: bool) -> Result<ExitC
     let out = OutDir::prepare(args.common.out.as_deref(), "eval-hw", &scenario.name, seed)?;
     out.scenario(&scenario, seed)?;
     let stop = interrupt_flag()?;
-    let mut robot = open(&port, &scenario, args.baud, args.no_pacing, args.auto_reset, stop)?;
+    let mut robot = open(
+        &port,
+        &scenario,
+        args.baud,
+        args.no_pacing,
+        args.auto_reset,
+        stop,
+    )?;
     let mut controller = Controller::new(&checkpoint.scenario, checkpoint.seed)?;
     controller.load(&checkpoint.controller)?;
     controller.set_mode(Mode::evaluation());
     let g = &checkpoint.scenario.gait;
-    let schedule = Schedule { duration_s: args.duration, step_length_m: g.step_length_m, period_s: g.period_s, ramp_s: g.ramp_s.min(args.duration / 2.0) };
+    let schedule = Schedule {
+        duration_s: args.duration,
+        step_length_m: g.step_length_m,
+        period_s: g.period_s,
+        ramp_s: g.ramp_s.min(args.duration / 2.0),
+    };
     let mut walks = Vec::new();
-    let mut posture = Table::new(["t_s", "posture_rad", "body_height_m", "right_x_m", "right_y_m", "left_x_m", "left_y_m"], Vec::new())?;
+    let mut posture = Table::new(
+        [
+            "t_s",
+            "posture_rad",
+            "body_height_m",
+            "right_x_m",
+            "right_y_m",
+            "left_x_m",
+            "left_y_m",
+        ],
+        Vec::new(),
+    )?;
     let result = (|| -> Result<()> {
         for episode in 0..args.episodes {
             let mut rows = Vec::new();
-            let s = run_episode(&mut robot, &mut controller, &schedule, biped_control::learning::episode_seed(seed, episode as u64), &mut |r, _| {
-                let x = &r.ctx.sensors;
-                rows.push(vec![r.ctx.time_s, x.posture_rad, x.body_height_m, x.feet[0].x_m, x.feet[0].y_m, x.feet[1].x_m, x.feet[1].y_m]);
-            })?;
+            let s = run_episode(
+                &mut robot,
+                &mut controller,
+                &schedule,
+                biped_control::learning::episode_seed(seed, episode as u64),
+                &mut |r, _| {
+                    let x = &r.ctx.sensors;
+                    rows.push(vec![
+                        r.ctx.time_s,
+                        x.posture_rad,
+                        x.body_height_m,
+                        x.feet[0].x_m,
+                        x.feet[0].y_m,
+                        x.feet[1].x_m,
+                        x.feet[1].y_m,
+                    ]);
+                },
+            )?;
             if episode == 0 {
                 for row in rows {
                     posture.push_row(row)?;
@@ -145,7 +249,14 @@ pub fn eval(args: EvalArgs, checkpoint: Checkpoint, quiet: bool) -> Result<ExitC
     let stats = robot.stats();
     result?;
     stopped?;
-    let spec = PlotSpec::new("Walk on the robot (from its encoders)", "t (s)", vec![Panel::new("posture (rad)").series(&["posture_rad"]), Panel::new("feet (m)").series(&["right_x_m", "left_x_m", "right_y_m", "left_y_m"])]);
+    let spec = PlotSpec::new(
+        "Walk on the robot (from its encoders)",
+        "t (s)",
+        vec![
+            Panel::new("posture (rad)").series(&["posture_rad"]),
+            Panel::new("feet (m)").series(&["right_x_m", "left_x_m", "right_y_m", "left_y_m"]),
+        ],
+    );
     out.figure("walk", &posture, &spec)?;
     let average = walks.iter().map(|w| w.walk_s).sum::<f64>() / walks.len().max(1) as f64;
     let fell = walks.iter().any(|w| w.failure.is_some());
@@ -166,7 +277,17 @@ pub fn eval(args: EvalArgs, checkpoint: Checkpoint, quiet: bool) -> Result<ExitC
         }),
     )?;
     if !quiet {
-        eprintln!("{} walks on {}: average {:.1} s; outputs in {}", walks.len(), port.display(), average, out.dir().display());
+        eprintln!(
+            "{} walks on {}: average {:.1} s; outputs in {}",
+            walks.len(),
+            port.display(),
+            average,
+            out.dir().display()
+        );
     }
-    Ok(if fell { ExitCode::from(1) } else { ExitCode::SUCCESS })
+    Ok(if fell {
+        ExitCode::from(1)
+    } else {
+        ExitCode::SUCCESS
+    })
 }

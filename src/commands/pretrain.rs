@@ -35,16 +35,33 @@ pub fn run(args: PretrainArgs, quiet: bool) -> Result<ExitCode> {
 }
 
 /// All three phases on a fresh simulator; the checkpoint they produce.
-pub fn pretrain_in_sim(scenario: &Scenario, seed: u64, quiet: bool) -> Result<(Checkpoint, PretrainReport)> {
+pub fn pretrain_in_sim(
+    scenario: &Scenario,
+    seed: u64,
+    quiet: bool,
+) -> Result<(Checkpoint, PretrainReport)> {
     let mut sim = Simulator::new(scenario.robot.clone(), scenario.sim.clone(), seed)?;
     let mut bars = crate::progress::PhaseBars::new(quiet);
-    let (state, report) = pretrain(scenario, &mut sim, seed, &mut |name, f| bars.update(name, f))?;
+    let (state, report) = pretrain(scenario, &mut sim, seed, &mut |name, f| {
+        bars.update(name, f)
+    })?;
     bars.finish();
-    let checkpoint = Checkpoint::new(Stage::Pretrained, scenario, seed, state, Progress::default(), Some(report.clone()));
+    let checkpoint = Checkpoint::new(
+        Stage::Pretrained,
+        scenario,
+        seed,
+        state,
+        Progress::default(),
+        Some(report.clone()),
+    );
     Ok((checkpoint, report))
 }
 
-pub fn pretrain_summary(report: &PretrainReport, wall_seconds: f64, seed: u64) -> serde_json::Value {
+pub fn pretrain_summary(
+    report: &PretrainReport,
+    wall_seconds: f64,
+    seed: u64,
+) -> serde_json::Value {
     json!({
         "command": "pretrain",
         "seed": seed,
@@ -65,26 +82,64 @@ pub fn pretrain_summary(report: &PretrainReport, wall_seconds: f64, seed: u64) -
 }
 
 /// Figure 11 and Figures 19-21 for a checkpoint's CPG; `label` names the CPG's curves.
-pub fn write_gait_figures(out: &OutDir, scenario: &Scenario, checkpoint: &Checkpoint, label: &str) -> Result<()> {
+pub fn write_gait_figures(
+    out: &OutDir,
+    scenario: &Scenario,
+    checkpoint: &Checkpoint,
+    label: &str,
+) -> Result<()> {
     let g = &scenario.gait;
-    let (cols, rows) = biped_control::figures::fig11(&scenario.robot, g.step_length_m, g.period_s, g.step_height_m, 240);
+    let (cols, rows) = biped_control::figures::fig11(
+        &scenario.robot,
+        g.step_length_m,
+        g.period_s,
+        g.step_height_m,
+        240,
+    );
     let spec = PlotSpec::new(
-        format!("Figure 11: ideal foot positions (S = {} m, T = {} s, H = {} m)", g.step_length_m, g.period_s, g.step_height_m),
+        format!(
+            "Figure 11: ideal foot positions (S = {} m, T = {} s, H = {} m)",
+            g.step_length_m, g.period_s, g.step_height_m
+        ),
         "t (s)",
-        vec![Panel::new("x relative to hip (m)").series(&["right_x_m", "left_x_m"]), Panel::new("height above ground (m)").series(&["right_y_m", "left_y_m"])],
+        vec![
+            Panel::new("x relative to hip (m)").series(&["right_x_m", "left_x_m"]),
+            Panel::new("height above ground (m)").series(&["right_y_m", "left_y_m"]),
+        ],
     );
     out.figure("fig11", &Table::new(cols, rows)?, &spec)?;
     write_cpg_figures(out, scenario, checkpoint, label)
 }
 
 /// Figures 19-21 only (ideal versus the checkpoint's CPG).
-pub fn write_cpg_figures(out: &OutDir, scenario: &Scenario, checkpoint: &Checkpoint, label: &str) -> Result<()> {
+pub fn write_cpg_figures(
+    out: &OutDir,
+    scenario: &Scenario,
+    checkpoint: &Checkpoint,
+    label: &str,
+) -> Result<()> {
     let g = &scenario.gait;
     let mut controller = Controller::new(scenario, checkpoint.seed)?;
     controller.load(&checkpoint.controller)?;
-    let figures = biped_control::figures::fig19_21(&scenario.robot, &controller.cpg, g.step_length_m, g.period_s, g.step_height_m, 240, label)?;
-    for ((cols, rows), (number, joint)) in figures.into_iter().zip([(19, "hip"), (20, "knee"), (21, "ankle")]) {
-        let spec = PlotSpec::new(format!("Figure {number}: ideal vs {label} CPG, right {joint}"), "t (s)", vec![Panel::new(format!("{joint} angle (rad)"))]);
+    let figures = biped_control::figures::fig19_21(
+        &scenario.robot,
+        &controller.cpg,
+        g.step_length_m,
+        g.period_s,
+        g.step_height_m,
+        240,
+        label,
+    )?;
+    for ((cols, rows), (number, joint)) in
+        figures
+            .into_iter()
+            .zip([(19, "hip"), (20, "knee"), (21, "ankle")])
+    {
+        let spec = PlotSpec::new(
+            format!("Figure {number}: ideal vs {label} CPG, right {joint}"),
+            "t (s)",
+            vec![Panel::new(format!("{joint} angle (rad)"))],
+        );
         out.figure(&format!("fig{number}"), &Table::new(cols, rows)?, &spec)?;
     }
     Ok(())

@@ -30,9 +30,24 @@ pub fn run(args: SimArgs, quiet: bool) -> Result<ExitCode> {
     columns.extend(encoder_names().iter().map(|n| format!("{n}_rad")));
     columns.extend(
         [
-            "posture_rad", "body_height_m", "right_foot_x_m", "right_foot_y_m", "left_foot_x_m", "left_foot_y_m", "support_leg_left", "energy_j",
-            "true_posture_rad", "true_hip_x_m", "true_hip_y_m", "true_right_foot_force_n", "true_left_foot_force_n", "true_hand_force_x_n",
-            "true_hand_force_y_n", "true_handle_x_m", "true_handle_y_m", "true_cart_pitch_rad",
+            "posture_rad",
+            "body_height_m",
+            "right_foot_x_m",
+            "right_foot_y_m",
+            "left_foot_x_m",
+            "left_foot_y_m",
+            "support_leg_left",
+            "energy_j",
+            "true_posture_rad",
+            "true_hip_x_m",
+            "true_hip_y_m",
+            "true_right_foot_force_n",
+            "true_left_foot_force_n",
+            "true_hand_force_x_n",
+            "true_hand_force_y_n",
+            "true_handle_x_m",
+            "true_handle_y_m",
+            "true_cart_pitch_rad",
         ]
         .map(String::from),
     );
@@ -47,12 +62,32 @@ pub fn run(args: SimArgs, quiet: bool) -> Result<ExitCode> {
         let sensors = Sensors::from_counts(&robot_params, &readings.encoder_counts);
         let truth = sim.ground_truth();
         let mut row = vec![readings.time_s];
-        row.extend(readings.encoder_counts.iter().map(|&c| angle_from_count(c, cpr)));
+        row.extend(
+            readings
+                .encoder_counts
+                .iter()
+                .map(|&c| angle_from_count(c, cpr)),
+        );
         let [r, l] = sensors.feet;
         row.extend([
-            sensors.posture_rad, sensors.body_height_m, r.x_m, r.y_m, l.x_m, l.y_m, sensors.support_leg.index() as f64, readings.energy_j,
-            truth.posture_rad, truth.hip_x_m, truth.hip_y_m, truth.foot_normal_force_n[0], truth.foot_normal_force_n[1], truth.hand_force_n[0],
-            truth.hand_force_n[1], truth.handle_x_m, truth.handle_y_m, truth.cart_pitch_rad,
+            sensors.posture_rad,
+            sensors.body_height_m,
+            r.x_m,
+            r.y_m,
+            l.x_m,
+            l.y_m,
+            sensors.support_leg.index() as f64,
+            readings.energy_j,
+            truth.posture_rad,
+            truth.hip_x_m,
+            truth.hip_y_m,
+            truth.foot_normal_force_n[0],
+            truth.foot_normal_force_n[1],
+            truth.hand_force_n[0],
+            truth.hand_force_n[1],
+            truth.handle_x_m,
+            truth.handle_y_m,
+            truth.cart_pitch_rad,
         ]);
         table.push_row(row)?;
         max_posture = max_posture.max(sensors.posture_rad.abs());
@@ -106,8 +141,14 @@ pub fn run(args: SimArgs, quiet: bool) -> Result<ExitCode> {
     out.json("summary.json", &summary)?;
     if !quiet {
         match fell {
-            Some((reason, t)) => eprintln!("fell ({reason}) at t = {t:.2} s; outputs in {}", out.dir().display()),
-            None => eprintln!("{sim_s:.1} s simulated in {wall:.2} s; outputs in {}", out.dir().display()),
+            Some((reason, t)) => eprintln!(
+                "fell ({reason}) at t = {t:.2} s; outputs in {}",
+                out.dir().display()
+            ),
+            None => eprintln!(
+                "{sim_s:.1} s simulated in {wall:.2} s; outputs in {}",
+                out.dir().display()
+            ),
         }
     }
     Ok(ExitCode::SUCCESS)

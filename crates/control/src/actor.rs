@@ -81,7 +81,12 @@ impl Actor {
     /// The targets are kept within `limits_rad`, the joint limits widened by
     /// `COMMAND_MARGIN_RAD`; y itself is not clamped, so that the exploration stays symmetric
     /// around the mean (a one-sided clamp would bias every update that uses y - a).
-    pub fn act(&mut self, mu: &[f64; LEG_JOINTS], sigma_rad: f64, limits_rad: &[[f64; 2]; LEG_JOINTS]) -> Result<([f64; LEG_JOINTS], [f64; LEG_JOINTS]), ControlError> {
+    pub fn act(
+        &mut self,
+        mu: &[f64; LEG_JOINTS],
+        sigma_rad: f64,
+        limits_rad: &[[f64; 2]; LEG_JOINTS],
+    ) -> Result<([f64; LEG_JOINTS], [f64; LEG_JOINTS]), ControlError> {
         let tau = self.params.exploration_time_constant_s;
         let mut unit = [0.0; LEG_JOINTS];
         self.gaussian.sample(&[0.0; LEG_JOINTS], 1.0, &mut unit)?;
@@ -93,9 +98,11 @@ impl Actor {
         };
         let mut y = [0.0; LEG_JOINTS];
         let max_step = self.params.max_increment_rad;
-        let blend = 1.0 - (-std::f64::consts::TAU * self.params.filter_cutoff_hz * self.control_period_s).exp();
+        let blend = 1.0
+            - (-std::f64::consts::TAU * self.params.filter_cutoff_hz * self.control_period_s).exp();
         for j in 0..LEG_JOINTS {
-            self.perturbation_rad[j] = keep * self.perturbation_rad[j] + fresh * sigma_rad * unit[j];
+            self.perturbation_rad[j] =
+                keep * self.perturbation_rad[j] + fresh * sigma_rad * unit[j];
             let [lo, hi] = limits_rad[j];
             y[j] = mu[j] + self.perturbation_rad[j];
             let wanted = y[j].clamp(lo, hi);
@@ -127,6 +134,9 @@ mod tests {
         let mu = mean_action(&cpg, &[a, b]);
         assert!((mu[0] - 0.3).abs() < 1e-12, "(0 + 0.3 + 0.6) / 3");
         assert!((mu[2] - 0.3).abs() < 1e-12, "(0 + 0.6) / 2");
-        assert_eq!(mu[1], 0.0, "a joint nobody else names keeps the CPG's value");
+        assert_eq!(
+            mu[1], 0.0,
+            "a joint nobody else names keeps the CPG's value"
+        );
     }
 }

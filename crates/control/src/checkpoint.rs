@@ -43,35 +43,76 @@ pub enum CheckpointError {
     #[error("{file}: not a biped checkpoint ({detail})")]
     NotACheckpoint { file: String, detail: String },
     #[error("{file}: checkpoint format version {found}, this program reads version {expected}")]
-    Version { file: String, found: u64, expected: u32 },
+    Version {
+        file: String,
+        found: u64,
+        expected: u32,
+    },
     #[error("{file}: damaged checkpoint: {detail}")]
     Damaged { file: String, detail: String },
 }
 
 impl Checkpoint {
-    pub fn new(stage: Stage, scenario: &Scenario, seed: u64, controller: ControllerState, progress: Progress, pretrain: Option<PretrainReport>) -> Self {
-        Checkpoint { format: FORMAT.into(), format_version: FORMAT_VERSION, stage, scenario: scenario.clone(), seed, controller, progress, pretrain }
+    pub fn new(
+        stage: Stage,
+        scenario: &Scenario,
+        seed: u64,
+        controller: ControllerState,
+        progress: Progress,
+        pretrain: Option<PretrainReport>,
+    ) -> Self {
+        Checkpoint {
+            format: FORMAT.into(),
+            format_version: FORMAT_VERSION,
+            stage,
+            scenario: scenario.clone(),
+            seed,
+            controller,
+            progress,
+            pretrain,
+        }
     }
 
     /// Parse a checkpoint; `file` names it in errors. The version is checked before anything
     /// else, so an old or new file gets a version message rather than a field-by-field one.
     pub fn from_json(file: &str, text: &str) -> Result<Checkpoint, CheckpointError> {
-        let value: serde_json::Value = serde_json::from_str(text).map_err(|e| CheckpointError::Damaged { file: file.into(), detail: e.to_string() })?;
+        let value: serde_json::Value =
+            serde_json::from_str(text).map_err(|e| CheckpointError::Damaged {
+                file: file.into(),
+                detail: e.to_string(),
+            })?;
         match value.get("format").and_then(|f| f.as_str()) {
             Some(FORMAT) => {}
             other => {
-                return Err(CheckpointError::NotACheckpoint { file: file.into(), detail: format!("format is {other:?}, expected {FORMAT:?}") });
+                return Err(CheckpointError::NotACheckpoint {
+                    file: file.into(),
+                    detail: format!("format is {other:?}, expected {FORMAT:?}"),
+                });
             }
         }
-        let found = value.get("format_version").and_then(|v| v.as_u64()).unwrap_or(0);
+        let found = value
+            .get("format_version")
+            .and_then(|v| v.as_u64())
+            .unwrap_or(0);
         if found != FORMAT_VERSION as u64 {
-            return Err(CheckpointError::Version { file: file.into(), found, expected: FORMAT_VERSION });
+            return Err(CheckpointError::Version {
+                file: file.into(),
+                found,
+                expected: FORMAT_VERSION,
+            });
         }
-        let checkpoint: Checkpoint = serde_json::from_value(value).map_err(|e| CheckpointError::Damaged { file: file.into(), detail: e.to_string() })?;
+        let checkpoint: Checkpoint =
+            serde_json::from_value(value).map_err(|e| CheckpointError::Damaged {
+                file: file.into(),
+                detail: e.to_string(),
+            })?;
         checkpoint
             .scenario
             .validate(&format!("{file} (its scenario)"))
-            .map_err(|e| CheckpointError::Damaged { file: file.into(), detail: e.to_string() })?;
+            .map_err(|e| CheckpointError::Damaged {
+                file: file.into(),
+                detail: e.to_string(),
+            })?;
         Ok(checkpoint)
     }
 

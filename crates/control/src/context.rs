@@ -36,7 +36,9 @@ pub struct PostureHistory {
 impl PostureHistory {
     /// A history as if the robot had been still at `posture_rad`.
     pub fn new(posture_rad: f64) -> Self {
-        PostureHistory { values: [posture_rad; 3] }
+        PostureHistory {
+            values: [posture_rad; 3],
+        }
     }
 
     pub fn push(&mut self, posture_rad: f64) {

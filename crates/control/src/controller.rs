@@ -18,7 +18,9 @@ use crate::cpg::Cpg;
 use crate::error::ControlError;
 use crate::gait::ideal_support;
 use crate::guardian::{Guardian, Proposal};
-use crate::guardians::{BangBangGuardian, EnergyGuardian, HeightGuardian, PostureGuardian, StepGuardian};
+use crate::guardians::{
+    BangBangGuardian, EnergyGuardian, HeightGuardian, PostureGuardian, StepGuardian,
+};
 use crate::scenario::{ExplorationKind, GuardianLearning, Scenario};
 use biped_learn::{Exploration, ExplorationRule, SrvParams, SsrParams};
 use biped_robot::{FailureReason, Leg, Readings, RobotParams, Sensors, LEG_JOINTS};
@@ -45,12 +47,26 @@ pub struct Mode {
 impl Mode {
     /// The learning run of section 4.2: everything learns.
     pub fn learning() -> Mode {
-        Mode { cpg_learns: true, guardians_learn: true, critics_learn: true, exploration_learns: true, sigma_override_rad: None, guardian_r_hat_override: None }
+        Mode {
+            cpg_learns: true,
+            guardians_learn: true,
+            critics_learn: true,
+            exploration_learns: true,
+            sigma_override_rad: None,
+            guardian_r_hat_override: None,
+        }
     }
 
     /// Evaluation: nothing learns and sigma is zero.
     pub fn evaluation() -> Mode {
-        Mode { cpg_learns: false, guardians_learn: false, critics_learn: false, exploration_learns: false, sigma_override_rad: Some(0.0), guardian_r_hat_override: None }
+        Mode {
+            cpg_learns: false,
+            guardians_learn: false,
+            critics_learn: false,
+            exploration_learns: false,
+            sigma_override_rad: Some(0.0),
+            guardian_r_hat_override: None,
+        }
     }
 }
 
@@ -109,14 +125,20 @@ pub fn exploration_rule(s: &Scenario) -> Result<ExplorationRule, ControlError> {
             r_min_init: 0.0,
             sigma_init: 0.0,
         })?,
-        ExplorationKind::Srv => ExplorationRule::srv(SrvParams { rho: s.actor.srv.rho, k: s.actor.srv.k, r_max_init: 0.0, r_bar_init: 0.0, sigma_floor: s.actor.srv.sigma_floor })?,
+        ExplorationKind::Srv => ExplorationRule::srv(SrvParams {
+            rho: s.actor.srv.rho,
+            k: s.actor.srv.k,
+            r_max_init: 0.0,
+            r_bar_init: 0.0,
+            sigma_floor: s.actor.srv.sigma_floor,
+        })?,
     })
 }
 
 impl Controller {
     /// The architecture of a scenario: the CPG (untrained) and the enabled guardians.
     pub fn new(s: &Scenario, seed: u64) -> Result<Controller, ControlError> {
-        let cpg = Cpg::new(&s.cpg.size, s.cpg.alpha)?;
+        let cpg = Cpg::new(&s.cpg.size, s.cpg.phase_shifts, s.cpg.alpha)?;
         let mut c = Controller {
             robot: s.robot.clone(),
             cpg,
@@ -124,11 +146,15 @@ impl Controller {
             exploration: exploration_rule(s)?,
             actor: Actor::new(&s.actor, s.robot.control_period_s, seed),
             mode: Mode::learning(),
-            supervised: (s.cpg.learn_from_guardians == GuardianLearning::Supervised).then_some(s.cpg.supervised_alpha),
+            supervised: (s.cpg.learn_from_guardians == GuardianLearning::Supervised)
+                .then_some(s.cpg.supervised_alpha),
             period_s: s.gait.period_s,
             limits_rad: std::array::from_fn(|i| {
                 let j = s.robot.joint(biped_robot::joint_at(i).1);
-                [j.lower_limit_rad - crate::actor::COMMAND_MARGIN_RAD, j.upper_limit_rad + crate::actor::COMMAND_MARGIN_RAD]
+                [
+                    j.lower_limit_rad - crate::actor::COMMAND_MARGIN_RAD,
+                    j.upper_limit_rad + crate::actor::COMMAND_MARGIN_RAD,
+                ]
             }),
             history: PostureHistory::default(),
             previous_action: None,
@@ -138,42 +164,68 @@ impl Controller {
             last_record: None,
         };
         if s.posture.enabled {
-            c.register(Box::new(PostureGuardian::new(&s.posture)?), s.critic.posture);
+            c.register(
+                Box::new(PostureGuardian::new(&s.posture)?),
+                s.critic.posture,
+            );
         }
         if s.height.enabled {
-            c.register(Box::new(HeightGuardian::new(&s.height, s.robot.control_period_s)?), s.critic.height);
+            c.register(
+                Box::new(HeightGuardian::new(&s.height, s.robot.control_period_s)?),
+                s.critic.height,
+            );
         }
         if s.step.enabled {
             c.register(Box::new(StepGuardian::new(&s.step)), s.critic.step);
         }
         if s.energy.enabled {
-            c.register(Box::new(EnergyGuardian::new(s.energy.energy_scale_j)), s.critic.energy);
+            c.register(
+                Box::new(EnergyGuardian::new(s.energy.energy_scale_j)),
+                s.critic.energy,
+            );
         }
         if s.bang_bang.enabled {
-            c.register(Box::new(BangBangGuardian::new(&s.bang_bang, s.posture.clip_rad)?), 0.0);
+            c.register(
+                Box::new(BangBangGuardian::new(&s.bang_bang, s.posture.clip_rad)?),
+                0.0,
+            );
         }
         Ok(c)
     }
 
     /// Add a guardian; `critic_weight` is its share of the total critic (0 for none).
     pub fn register(&mut self, guardian: Box<dyn Guardian>, critic_weight: f64) {
-        self.guardians.push(Registered { guardian, critic_weight, acted: false, interventions: 0 });
+        self.guardians.push(Registered {
+            guardian,
+            critic_weight,
+            acted: false,
+            interventions: 0,
+        });
     }
 
     /// Remove the guardian of this name (pre-training teachers), if registered.
     pub fn unregister(&mut self, name: &str) -> Option<Box<dyn Guardian>> {
-        let i = self.guardians.iter().position(|g| g.guardian.name() == name)?;
+        let i = self
+            .guardians
+            .iter()
+            .position(|g| g.guardian.name() == name)?;
         Some(self.guardians.remove(i).guardian)
     }
 
     /// The registered guardian of this name.
     pub fn guardian(&self, name: &str) -> Option<&dyn Guardian> {
-        self.guardians.iter().find(|g| g.guardian.name() == name).map(|g| g.guardian.as_ref())
+        self.guardians
+            .iter()
+            .find(|g| g.guardian.name() == name)
+            .map(|g| g.guardian.as_ref())
     }
 
     /// Control periods in which the named guardian intervened, since the controller was made.
     pub fn interventions(&self, name: &str) -> u64 {
-        self.guardians.iter().find(|g| g.guardian.name() == name).map_or(0, |g| g.interventions)
+        self.guardians
+            .iter()
+            .find(|g| g.guardian.name() == name)
+            .map_or(0, |g| g.interventions)
     }
 
     pub fn set_mode(&mut self, mode: Mode) {
@@ -185,11 +237,24 @@ impl Controller {
 
     /// The standard deviation of the next action.
     pub fn sigma_rad(&self) -> f64 {
-        self.mode.sigma_override_rad.unwrap_or_else(|| self.exploration.sigma())
+        self.mode
+            .sigma_override_rad
+            .unwrap_or_else(|| self.exploration.sigma())
     }
 
-    fn context(&self, sensors: Sensors, time_s: f64, phase: f64, step_length_m: f64, energy_j: f64) -> StepContext {
-        let support_leg = if ideal_support(phase, Leg::Right) { Leg::Right } else { Leg::Left };
+    fn context(
+        &self,
+        sensors: Sensors,
+        time_s: f64,
+        phase: f64,
+        step_length_m: f64,
+        energy_j: f64,
+    ) -> StepContext {
+        let support_leg = if ideal_support(phase, Leg::Right) {
+            Leg::Right
+        } else {
+            Leg::Left
+        };
         StepContext {
             sensors,
             posture_history_rad: self.history.values(),
@@ -220,7 +285,11 @@ impl Controller {
     }
 
     /// Judge the transition into `ctx` and learn from the previous action.
-    fn judge_and_learn(&mut self, ctx: &StepContext, failure: Option<FailureReason>) -> Result<(f64, f64), ControlError> {
+    fn judge_and_learn(
+        &mut self,
+        ctx: &StepContext,
+        failure: Option<FailureReason>,
+    ) -> Result<(f64, f64), ControlError> {
         let mut weighted = 0.0;
         let mut weights = 0.0;
         self.obstacle_hit = false;
@@ -235,7 +304,11 @@ impl Controller {
                 }
             }
         }
-        let total = if weights > 0.0 { weighted / weights } else { 0.0 };
+        let total = if weights > 0.0 {
+            weighted / weights
+        } else {
+            0.0
+        };
         let Some(y) = self.previous_action else {
             return Ok((total, 0.0));
         };
@@ -254,7 +327,8 @@ impl Controller {
             let mean = self.supervised.map(|_| &self.previous_mean);
             self.cpg.learn(&y, mean, r_hat, &self.limits_rad)?;
             if let (Some(alpha), true) = (self.supervised, self.previous_guarded) {
-                self.cpg.supervise(&self.previous_mean, alpha, &self.limits_rad)?;
+                self.cpg
+                    .supervise(&self.previous_mean, alpha, &self.limits_rad)?;
             }
         }
         if self.mode.guardians_learn {
@@ -269,7 +343,13 @@ impl Controller {
     }
 
     /// One control period: read, judge, learn, act. Returns the joint targets to send.
-    pub fn step(&mut self, readings: &Readings, time_s: f64, phase: f64, step_length_m: f64) -> Result<[f64; LEG_JOINTS], ControlError> {
+    pub fn step(
+        &mut self,
+        readings: &Readings,
+        time_s: f64,
+        phase: f64,
+        step_length_m: f64,
+    ) -> Result<[f64; LEG_JOINTS], ControlError> {
         let sensors = Sensors::from_counts(&self.robot, &readings.encoder_counts);
         self.history.push(sensors.posture_rad);
         let mut ctx = self.context(sensors, time_s, phase, step_length_m, readings.energy_j);
@@ -296,7 +376,16 @@ impl Controller {
         self.previous_action = Some(y);
         self.previous_mean = mu;
         self.previous_guarded = guarded;
-        self.last_record = Some(StepRecord { ctx, action_rad: y, targets_rad: targets, total_critic: total, r_hat, sigma_rad: sigma, posture_acting, obstacle_hit: self.obstacle_hit });
+        self.last_record = Some(StepRecord {
+            ctx,
+            action_rad: y,
+            targets_rad: targets,
+            total_critic: total,
+            r_hat,
+            sigma_rad: sigma,
+            posture_acting,
+            obstacle_hit: self.obstacle_hit,
+        });
         Ok(targets)
     }
 
@@ -306,10 +395,20 @@ impl Controller {
     }
 
     /// The episode failed at these readings: the terminal critique and the last update.
-    pub fn fail(&mut self, readings: Option<&Readings>, time_s: f64, phase: f64, step_length_m: f64, failure: FailureReason) -> Result<(), ControlError> {
+    pub fn fail(
+        &mut self,
+        readings: Option<&Readings>,
+        time_s: f64,
+        phase: f64,
+        step_length_m: f64,
+        failure: FailureReason,
+    ) -> Result<(), ControlError> {
         let sensors = match readings {
             Some(r) => Sensors::from_counts(&self.robot, &r.encoder_counts),
-            None => self.last_record.map(|r| r.ctx.sensors).ok_or_else(|| ControlError::Scenario("failure before the first step".into()))?,
+            None => self
+                .last_record
+                .map(|r| r.ctx.sensors)
+                .ok_or_else(|| ControlError::Scenario("failure before the first step".into()))?,
         };
         let energy = readings.map_or(0.0, |r| r.energy_j);
         let ctx = self.context(sensors, time_s, phase, step_length_m, energy);
@@ -339,10 +438,18 @@ impl Controller {
     pub fn save(&self) -> ControllerState {
         ControllerState {
             cpg: self.cpg.cmac.clone(),
-            guardians: self.guardians.iter().map(|g| (g.guardian.name().to_string(), g.guardian.save())).collect(),
+            guardians: self
+                .guardians
+                .iter()
+                .map(|g| (g.guardian.name().to_string(), g.guardian.save()))
+                .collect(),
             exploration: self.exploration.clone(),
             gaussian: self.actor.gaussian.clone(),
-            interventions: self.guardians.iter().map(|g| (g.guardian.name().to_string(), g.interventions)).collect(),
+            interventions: self
+                .guardians
+                .iter()
+                .map(|g| (g.guardian.name().to_string(), g.interventions))
+                .collect(),
         }
     }
 
@@ -351,14 +458,20 @@ impl Controller {
     /// for the hardware phase).
     pub fn load(&mut self, state: &ControllerState) -> Result<(), ControlError> {
         if state.cpg.config() != self.cpg.cmac.config() {
-            return Err(ControlError::Checkpoint("the CPG CMAC is configured differently from the scenario's".into()));
+            return Err(ControlError::Checkpoint(
+                "the CPG CMAC is configured differently from the scenario's".into(),
+            ));
         }
         self.cpg.cmac = state.cpg.clone();
         for g in &mut self.guardians {
             if let Some(v) = state.guardians.get(g.guardian.name()) {
                 g.guardian.load(v)?;
             }
-            g.interventions = state.interventions.get(g.guardian.name()).copied().unwrap_or(0);
+            g.interventions = state
+                .interventions
+                .get(g.guardian.name())
+                .copied()
+                .unwrap_or(0);
         }
         self.exploration = state.exploration.clone();
         self.actor.gaussian = state.gaussian.clone();

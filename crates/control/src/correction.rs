@@ -24,9 +24,19 @@ pub const MAX_CORRECTED_JOINTS: usize = 3;
 pub const MAX_CORRECTION_RAD: f64 = 0.5;
 
 /// Build a CMAC with one clipped input per `(name, min, max)`, sized by `size`.
-pub fn build_cmac(inputs: &[(&str, f64, f64)], size: &CmacSize, outputs: usize) -> Result<Cmac, ControlError> {
-    let specs = inputs.iter().zip(&size.resolutions).map(|(&(name, lo, hi), &res)| InputSpec::clipped(name, lo, hi, res)).collect();
-    Ok(Cmac::new(CmacConfig::new(specs, outputs, size.layers).with_memory(Memory::Auto))?)
+pub fn build_cmac(
+    inputs: &[(&str, f64, f64)],
+    size: &CmacSize,
+    outputs: usize,
+) -> Result<Cmac, ControlError> {
+    let specs = inputs
+        .iter()
+        .zip(&size.resolutions)
+        .map(|(&(name, lo, hi), &res)| InputSpec::clipped(name, lo, hi, res))
+        .collect();
+    Ok(Cmac::new(
+        CmacConfig::new(specs, outputs, size.layers).with_memory(Memory::Auto),
+    )?)
 }
 
 /// The last proposal, remembered for the update that follows it.
@@ -49,17 +59,31 @@ pub struct CorrectionCmac {
 
 impl CorrectionCmac {
     pub fn new(cmac: Cmac, alpha: f64) -> Self {
-        CorrectionCmac { cmac, alpha, pending: None }
+        CorrectionCmac {
+            cmac,
+            alpha,
+            pending: None,
+        }
     }
 
     /// The correction at input `x` for the CMAC's outputs, mapped to `joints`, with the CPG's
     /// values `cpg_rad`; returns the absolute proposal per joint and remembers it for `learn`.
-    pub fn propose(&mut self, x: &[f64], joints: &[usize], cpg_rad: &[f64; LEG_JOINTS]) -> Result<[f64; MAX_CORRECTED_JOINTS], ControlError> {
+    pub fn propose(
+        &mut self,
+        x: &[f64],
+        joints: &[usize],
+        cpg_rad: &[f64; LEG_JOINTS],
+    ) -> Result<[f64; MAX_CORRECTED_JOINTS], ControlError> {
         let n = self.cmac.outputs();
         let activation = self.cmac.activate(x)?;
         let mut correction = [0.0; MAX_CORRECTED_JOINTS];
         self.cmac.output_at(&activation, &mut correction[..n])?;
-        let mut pending = Pending { activation, joints: [0; MAX_CORRECTED_JOINTS], base_rad: [0.0; MAX_CORRECTED_JOINTS], correction_rad: correction };
+        let mut pending = Pending {
+            activation,
+            joints: [0; MAX_CORRECTED_JOINTS],
+            base_rad: [0.0; MAX_CORRECTED_JOINTS],
+            correction_rad: correction,
+        };
         let mut proposal = [0.0; MAX_CORRECTED_JOINTS];
         for k in 0..n {
             pending.joints[k] = joints[k];
@@ -76,7 +100,11 @@ impl CorrectionCmac {
     }
 
     /// Eq. (1) on the last proposal: move the correction towards (y - cpg) by alpha r_hat.
-    pub fn learn(&mut self, applied_rad: &[f64; LEG_JOINTS], r_hat: f64) -> Result<(), ControlError> {
+    pub fn learn(
+        &mut self,
+        applied_rad: &[f64; LEG_JOINTS],
+        r_hat: f64,
+    ) -> Result<(), ControlError> {
         if let Some(p) = self.pending.take() {
             let n = self.cmac.outputs();
             let mut target = [0.0; MAX_CORRECTED_JOINTS];
@@ -86,13 +114,16 @@ impl CorrectionCmac {
                 let limit = MAX_CORRECTION_RAD;
                 let wanted = applied_rad[p.joints[k]] - p.base_rad[k];
                 let step = self.alpha * r_hat * (wanted - p.correction_rad[k]);
-                target[k] = if (p.correction_rad[k] + step).abs() > limit && step.signum() == p.correction_rad[k].signum() {
+                target[k] = if (p.correction_rad[k] + step).abs() > limit
+                    && step.signum() == p.correction_rad[k].signum()
+                {
                     p.correction_rad[k]
                 } else {
                     wanted
                 };
             }
-            self.cmac.reinforce(&p.activation, &target[..n], r_hat, self.alpha)?;
+            self.cmac
+                .reinforce(&p.activation, &target[..n], r_hat, self.alpha)?;
         }
         Ok(())
     }

@@ -3,14 +3,23 @@
 //! resolution of 10 per input by default. The CMAC reads the phase (t mod T)/T on [0, 1),
 //! since t is periodic with a period that is itself an input.
 //!
+//! The phase input's layer shifts (`cpg.phase_shifts`): 10 cells cannot be tiled by boxes of
+//! 4 cells, so each layer has one short box at the seam. With the paper's rule of shifting
+//! layer i by i cells, all four short boxes fall in the second half of the period, the left
+//! leg's stance: the pre-trained CPG then represents the two legs differently (measured: its
+//! stance knee is 0.057 rad too bent on the right, 0.016 on the left) and the gait it
+//! produces walks open loop only at one exact ankle offset (examples/cpg_probe.rs). `balanced`
+//! spreads the short boxes evenly round the period, the paper's "irregular shifting
+//! distances", and the two legs are represented alike.
+//!
 //! It is pre-trained by LMS on the ideal gaits of section 4.1 over a grid of S and T, then
 //! learns by eq. (1) towards the actions taken, and, with `learn_from_guardians =
 //! supervised`, also by LMS towards the guardians' corrected action while they intervene.
 
 use crate::error::ControlError;
 use crate::gait::ideal_joints;
-use crate::scenario::{CmacSize, PretrainParams};
-use biped_learn::{Activation, Cmac, CmacConfig, InputSpec, Memory};
+use crate::scenario::{CmacSize, PhaseShifts, PretrainParams};
+use biped_learn::{balanced_periodic_shifts, Activation, Cmac, CmacConfig, InputSpec, Memory};
 use biped_robot::{RobotParams, LEG_JOINTS};
 use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
@@ -41,18 +50,46 @@ pub struct CpgPretrainReport {
 }
 
 impl Cpg {
-    pub fn new(size: &CmacSize, alpha: f64) -> Result<Self, ControlError> {
+    pub fn new(
+        size: &CmacSize,
+        phase_shifts: PhaseShifts,
+        alpha: f64,
+    ) -> Result<Self, ControlError> {
         let inputs = vec![
             InputSpec::periodic("phase", 0.0, 1.0, size.resolutions[0]),
-            InputSpec::clipped("period_s", PERIOD_RANGE_S[0], PERIOD_RANGE_S[1], size.resolutions[1]),
-            InputSpec::clipped("step_length_m", STEP_LENGTH_RANGE_M[0], STEP_LENGTH_RANGE_M[1], size.resolutions[2]),
+            InputSpec::clipped(
+                "period_s",
+                PERIOD_RANGE_S[0],
+                PERIOD_RANGE_S[1],
+                size.resolutions[1],
+            ),
+            InputSpec::clipped(
+                "step_length_m",
+                STEP_LENGTH_RANGE_M[0],
+                STEP_LENGTH_RANGE_M[1],
+                size.resolutions[2],
+            ),
         ];
-        let cmac = Cmac::new(CmacConfig::new(inputs, LEG_JOINTS, size.layers).with_memory(Memory::Auto))?;
-        Ok(Cpg { cmac, alpha, pending: None })
+        let mut config = CmacConfig::new(inputs, LEG_JOINTS, size.layers).with_memory(Memory::Auto);
+        if phase_shifts == PhaseShifts::Balanced {
+            let phase = balanced_periodic_shifts(size.resolutions[0], size.layers);
+            config = config.with_shifts((0..size.layers).map(|i| vec![phase[i], i, i]).collect());
+        }
+        let cmac = Cmac::new(config)?;
+        Ok(Cpg {
+            cmac,
+            alpha,
+            pending: None,
+        })
     }
 
     /// Joint positions at a gait state, remembered for the update that follows.
-    pub fn output(&mut self, phase: f64, period_s: f64, step_length_m: f64) -> Result<[f64; LEG_JOINTS], ControlError> {
+    pub fn output(
+        &mut self,
+        phase: f64,
+        period_s: f64,
+        step_length_m: f64,
+    ) -> Result<[f64; LEG_JOINTS], ControlError> {
         let act = self.cmac.activate(&[phase, period_s, step_length_m])?;
         let mut out = [0.0; LEG_JOINTS];
         self.cmac.output_at(&act, &mut out)?;
@@ -61,9 +98,15 @@ impl Cpg {
     }
 
     /// Joint positions at a gait state, without remembering it.
-    pub fn peek(&self, phase: f64, period_s: f64, step_length_m: f64) -> Result<[f64; LEG_JOINTS], ControlError> {
+    pub fn peek(
+        &self,
+        phase: f64,
+        period_s: f64,
+        step_length_m: f64,
+    ) -> Result<[f64; LEG_JOINTS], ControlError> {
         let mut out = [0.0; LEG_JOINTS];
-        self.cmac.output(&[phase, period_s, step_length_m], &mut out)?;
+        self.cmac
+            .output(&[phase, period_s, step_length_m], &mut out)?;
         Ok(out)
     }
 
@@ -73,7 +116,13 @@ impl Cpg {
     /// A safeguard keeps the outputs within `limits_rad`: a joint whose update would carry
     /// its output further outside is not updated (with a negative r_hat, eq. (1) pushes a
     /// away from y, and nothing in the rule itself stops it).
-    pub fn learn(&mut self, applied_rad: &[f64; LEG_JOINTS], mean_rad: Option<&[f64; LEG_JOINTS]>, r_hat: f64, limits_rad: &[[f64; 2]; LEG_JOINTS]) -> Result<(), ControlError> {
+    pub fn learn(
+        &mut self,
+        applied_rad: &[f64; LEG_JOINTS],
+        mean_rad: Option<&[f64; LEG_JOINTS]>,
+        r_hat: f64,
+        limits_rad: &[[f64; 2]; LEG_JOINTS],
+    ) -> Result<(), ControlError> {
         if let Some(act) = &self.pending {
             let mut a = [0.0; LEG_JOINTS];
             self.cmac.output_at(act, &mut a)?;
@@ -98,9 +147,15 @@ impl Cpg {
     /// targets clamped to `limits_rad`. A guardian's proposal is relative to the CPG, so each
     /// step moves the CPG by a share of the correction again: while the guardian keeps
     /// intervening the CPG integrates its correction, and the clamp bounds the integral.
-    pub fn supervise(&mut self, target_rad: &[f64; LEG_JOINTS], alpha: f64, limits_rad: &[[f64; 2]; LEG_JOINTS]) -> Result<(), ControlError> {
+    pub fn supervise(
+        &mut self,
+        target_rad: &[f64; LEG_JOINTS],
+        alpha: f64,
+        limits_rad: &[[f64; 2]; LEG_JOINTS],
+    ) -> Result<(), ControlError> {
         if let Some(act) = &self.pending {
-            let target: [f64; LEG_JOINTS] = std::array::from_fn(|j| target_rad[j].clamp(limits_rad[j][0], limits_rad[j][1]));
+            let target: [f64; LEG_JOINTS] =
+                std::array::from_fn(|j| target_rad[j].clamp(limits_rad[j][0], limits_rad[j][1]));
             self.cmac.reinforce(act, &target, 1.0, alpha)?;
         }
         Ok(())
@@ -134,11 +189,17 @@ impl Cpg {
                     let t = lerp(p.cpg_periods_s, j);
                     for k in 0..p.cpg_phase_samples {
                         // Jitter within each phase sample so the whole period is covered.
-                        let phase = (k as f64 + rng.random_range(0.0..1.0)) / p.cpg_phase_samples as f64;
-                        let target = ideal_joints(robot, phase, s, step_height_m).map_err(|e| ControlError::Gait(e.to_string()))?;
+                        let phase =
+                            (k as f64 + rng.random_range(0.0..1.0)) / p.cpg_phase_samples as f64;
+                        let target = ideal_joints(robot, phase, s, step_height_m)
+                            .map_err(|e| ControlError::Gait(e.to_string()))?;
                         if final_epoch {
                             let out = self.peek(phase, t, s)?;
-                            last_sq += out.iter().zip(&target).map(|(a, b)| (a - b).powi(2)).sum::<f64>();
+                            last_sq += out
+                                .iter()
+                                .zip(&target)
+                                .map(|(a, b)| (a - b).powi(2))
+                                .sum::<f64>();
                             last_count += LEG_JOINTS;
                         }
                         self.cmac.lms(&[phase, t, s], &target, p.cpg_alpha)?;
@@ -160,7 +221,14 @@ impl Cpg {
 
     /// RMS joint error against the ideal gait at random (phase, S, T) inside the training
     /// ranges, drawn off the grid.
-    pub fn rms_error(&self, robot: &RobotParams, step_height_m: f64, p: &PretrainParams, points: usize, seed: u64) -> Result<f64, ControlError> {
+    pub fn rms_error(
+        &self,
+        robot: &RobotParams,
+        step_height_m: f64,
+        p: &PretrainParams,
+        points: usize,
+        seed: u64,
+    ) -> Result<f64, ControlError> {
         let mut rng = ChaCha8Rng::seed_from_u64(seed);
         let [s0, s1] = p.cpg_step_lengths_m;
         let [t0, t1] = p.cpg_periods_s;
@@ -169,9 +237,14 @@ impl Cpg {
             let s = rng.random_range(s0..s1);
             let t = rng.random_range(t0..t1);
             let phase = rng.random_range(0.0..1.0);
-            let target = ideal_joints(robot, phase, s, step_height_m).map_err(|e| ControlError::Gait(e.to_string()))?;
+            let target = ideal_joints(robot, phase, s, step_height_m)
+                .map_err(|e| ControlError::Gait(e.to_string()))?;
             let out = self.peek(phase, t, s)?;
-            sq += out.iter().zip(&target).map(|(a, b)| (a - b).powi(2)).sum::<f64>();
+            sq += out
+                .iter()
+                .zip(&target)
+                .map(|(a, b)| (a - b).powi(2))
+                .sum::<f64>();
         }
         Ok((sq / (points * LEG_JOINTS) as f64).sqrt())
     }

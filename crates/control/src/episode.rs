@@ -24,7 +24,11 @@ impl Schedule {
     /// to 0 at the planned end.
     pub fn step_length_at(&self, t_s: f64) -> f64 {
         if self.ramp_s <= 0.0 {
-            return if t_s < self.duration_s { self.step_length_m } else { 0.0 };
+            return if t_s < self.duration_s {
+                self.step_length_m
+            } else {
+                0.0
+            };
         }
         let up = t_s / self.ramp_s;
         let down = (self.duration_s - t_s) / self.ramp_s;
@@ -73,7 +77,15 @@ pub fn run_episode<R: Robot + ?Sized>(
     let standing = Sensors::from_counts(&params, &readings.encoder_counts).joints_rad;
     controller.begin_episode(&readings, &standing);
     let dt = robot.control_period_s();
-    let mut summary = EpisodeSummary { walk_s: 0.0, failure: None, control_periods: 0, posture_periods: 0, obstacle_hits: 0, energy_j: 0.0, dead_time_s: reset.dead_time_s };
+    let mut summary = EpisodeSummary {
+        walk_s: 0.0,
+        failure: None,
+        control_periods: 0,
+        posture_periods: 0,
+        obstacle_hits: 0,
+        energy_j: 0.0,
+        dead_time_s: reset.dead_time_s,
+    };
     let mut k: u64 = 0;
     loop {
         let t = k as f64 * dt;
@@ -104,7 +116,13 @@ pub fn run_episode<R: Robot + ?Sized>(
             observe(record, r);
         }
         if let Some(failure) = failure {
-            controller.fail(next.as_ref(), t_next, schedule.phase_at(t_next), schedule.step_length_at(t_next), failure)?;
+            controller.fail(
+                next.as_ref(),
+                t_next,
+                schedule.phase_at(t_next),
+                schedule.step_length_at(t_next),
+                failure,
+            )?;
             summary.walk_s = t_next;
             summary.failure = Some(failure);
             // The step-constraint critic may have seen a last hit in the terminal transition.
@@ -120,7 +138,12 @@ mod tests {
 
     #[test]
     fn the_step_length_ramps_up_holds_and_ramps_down() {
-        let s = Schedule { duration_s: 80.0, step_length_m: 0.1, period_s: 1.2, ramp_s: 2.0 };
+        let s = Schedule {
+            duration_s: 80.0,
+            step_length_m: 0.1,
+            period_s: 1.2,
+            ramp_s: 2.0,
+        };
         assert_eq!(s.step_length_at(0.0), 0.0);
         assert!((s.step_length_at(1.0) - 0.05).abs() < 1e-12);
         assert_eq!(s.step_length_at(40.0), 0.1);

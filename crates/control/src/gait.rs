@@ -52,7 +52,10 @@ pub fn ideal_foot(leg_phase: f64, step_length_m: f64, step_height_m: f64) -> (f6
         (half - step_length_m * u, 0.0)
     } else {
         let u = (leg_phase - 0.5) / 0.5;
-        (-half + step_length_m * u, step_height_m * (std::f64::consts::PI * u).sin())
+        (
+            -half + step_length_m * u,
+            step_height_m * (std::f64::consts::PI * u).sin(),
+        )
     }
 }
 
@@ -64,21 +67,40 @@ pub fn ideal_hip_height_m(params: &RobotParams, step_length_m: f64) -> f64 {
 }
 
 /// Both feet of the ideal gait at a gait phase.
-pub fn ideal_feet(params: &RobotParams, phase: f64, step_length_m: f64, step_height_m: f64) -> IdealFeet {
+pub fn ideal_feet(
+    params: &RobotParams,
+    phase: f64,
+    step_length_m: f64,
+    step_height_m: f64,
+) -> IdealFeet {
     IdealFeet {
-        feet_m: Leg::BOTH.map(|leg| ideal_foot(leg_phase(phase, leg), step_length_m, step_height_m)),
+        feet_m: Leg::BOTH
+            .map(|leg| ideal_foot(leg_phase(phase, leg), step_length_m, step_height_m)),
         hip_height_m: ideal_hip_height_m(params, step_length_m),
     }
 }
 
 /// The six joint angles of the ideal gait at a phase, by inverse kinematics with the feet
 /// flat and the torso upright.
-pub fn ideal_joints(params: &RobotParams, phase: f64, step_length_m: f64, step_height_m: f64) -> Result<[f64; LEG_JOINTS], IkError> {
+pub fn ideal_joints(
+    params: &RobotParams,
+    phase: f64,
+    step_length_m: f64,
+    step_height_m: f64,
+) -> Result<[f64; LEG_JOINTS], IkError> {
     let feet = ideal_feet(params, phase, step_length_m, step_height_m);
     let mut joints = [0.0; LEG_JOINTS];
     for leg in Leg::BOTH {
         let (x, y) = feet.feet_m[leg.index()];
-        let q = leg_ik(params, 0.0, FootPose { x_m: x, y_m: y - feet.hip_height_m, pitch_rad: 0.0 })?;
+        let q = leg_ik(
+            params,
+            0.0,
+            FootPose {
+                x_m: x,
+                y_m: y - feet.hip_height_m,
+                pitch_rad: 0.0,
+            },
+        )?;
         joints[joint_index(leg, JointKind::Hip)] = q[0];
         joints[joint_index(leg, JointKind::Knee)] = q[1];
         joints[joint_index(leg, JointKind::Ankle)] = q[2];
@@ -103,7 +125,10 @@ mod tests {
             let f = ideal_feet(&robot(), phase, s, h);
             let (xr, yr) = f.feet_m[0];
             let (xl, yl) = f.feet_m[1];
-            assert!(xr.abs() <= s / 2.0 + 1e-12 && xl.abs() <= s / 2.0 + 1e-12, "amplitude S/2");
+            assert!(
+                xr.abs() <= s / 2.0 + 1e-12 && xl.abs() <= s / 2.0 + 1e-12,
+                "amplitude S/2"
+            );
             if phase < 0.5 {
                 assert_eq!(yr, 0.0, "the right foot supports in the first half");
             } else {
@@ -119,8 +144,15 @@ mod tests {
     fn the_leg_is_fully_extended_at_the_end_of_each_step() {
         let r = robot();
         let q = ideal_joints(&r, 0.0, 0.1, 0.03).unwrap();
-        assert!(q[1].abs() < 1e-6, "the right knee is straight at touch-down: {}", q[1]);
+        assert!(
+            q[1].abs() < 1e-6,
+            "the right knee is straight at touch-down: {}",
+            q[1]
+        );
         let q = ideal_joints(&r, 0.25, 0.1, 0.03).unwrap();
-        assert!(q[1] < -1e-4, "and bends under the hip, at constant hip height");
+        assert!(
+            q[1] < -1e-4,
+            "and bends under the hip, at constant hip height"
+        );
     }
 }

@@ -66,7 +66,11 @@ pub trait Guardian {
     /// This guardian's critic signal for the transition that led to `ctx` (a TD error for a
     /// learning critic, a predefined reinforcement otherwise); `None` if it has no critic.
     /// `failure` is set on the last period of a failed episode.
-    fn critique(&mut self, _ctx: &StepContext, _failure: Option<FailureReason>) -> Result<Option<f64>, ControlError> {
+    fn critique(
+        &mut self,
+        _ctx: &StepContext,
+        _failure: Option<FailureReason>,
+    ) -> Result<Option<f64>, ControlError> {
         Ok(None)
     }
 

@@ -68,7 +68,11 @@ impl Progress {
             end_s: self.walking_s,
             walk_s: e.walk_s,
             failure: e.failure,
-            posture_fraction: if e.control_periods > 0 { e.posture_periods as f64 / e.control_periods as f64 } else { 0.0 },
+            posture_fraction: if e.control_periods > 0 {
+                e.posture_periods as f64 / e.control_periods as f64
+            } else {
+                0.0
+            },
             obstacle_hits: e.obstacle_hits,
             dead_time_s: e.dead_time_s,
         });
@@ -85,12 +89,19 @@ pub enum Flow {
 /// The seed of episode `n` of a run seeded `seed` (each episode starts differently, the run
 /// is reproducible).
 pub fn episode_seed(seed: u64, n: u64) -> u64 {
-    seed.wrapping_mul(0x9E37_79B9_7F4A_7C15).wrapping_add(n.wrapping_mul(0xBF58_476D_1CE4_E5B9)) ^ 0x94D0_49BB_1331_11EB
+    seed.wrapping_mul(0x9E37_79B9_7F4A_7C15)
+        .wrapping_add(n.wrapping_mul(0xBF58_476D_1CE4_E5B9))
+        ^ 0x94D0_49BB_1331_11EB
 }
 
 /// The schedule of a learning episode: the scenario's gait for the target walk.
 pub fn learning_schedule(s: &Scenario) -> Schedule {
-    Schedule { duration_s: s.learning.target_walk_s, step_length_m: s.gait.step_length_m, period_s: s.gait.period_s, ramp_s: s.gait.ramp_s }
+    Schedule {
+        duration_s: s.learning.target_walk_s,
+        step_length_m: s.gait.step_length_m,
+        period_s: s.gait.period_s,
+        ramp_s: s.gait.ramp_s,
+    }
 }
 
 /// Learn until the target walk, `max_walking_s` of walking, or `after_episode` says stop.
@@ -121,7 +132,15 @@ mod tests {
     use super::*;
 
     fn summary(walk_s: f64, failure: Option<FailureReason>) -> EpisodeSummary {
-        EpisodeSummary { walk_s, failure, control_periods: 100, posture_periods: 25, obstacle_hits: 1, energy_j: 0.0, dead_time_s: 0.0 }
+        EpisodeSummary {
+            walk_s,
+            failure,
+            control_periods: 100,
+            posture_periods: 25,
+            obstacle_hits: 1,
+            energy_j: 0.0,
+            dead_time_s: 0.0,
+        }
     }
 
     #[test]

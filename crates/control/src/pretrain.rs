@@ -13,8 +13,8 @@
 //!    random (exponentially distributed) times, "to scan as many states as possible" and
 //!    find the failure regions. The actors do not learn in this phase.
 
-use crate::controller::{Controller, ControllerState, Mode};
 use crate::context::StepContext;
+use crate::controller::{Controller, ControllerState, Mode};
 use crate::cpg::CpgPretrainReport;
 use crate::episode::{run_episode, Schedule};
 use crate::error::ControlError;
@@ -127,7 +127,11 @@ impl Guardian for AnkleDisturbance {
     }
 
     fn begin_episode(&mut self, _ctx: &StepContext) {
-        self.offset_rad = if self.max_rad > 0.0 { self.rng.random_range(-self.max_rad..=self.max_rad) } else { 0.0 };
+        self.offset_rad = if self.max_rad > 0.0 {
+            self.rng.random_range(-self.max_rad..=self.max_rad)
+        } else {
+            0.0
+        };
     }
 }
 
@@ -146,7 +150,13 @@ fn run_for<R: Robot + ?Sized>(
     let (mut samples, mut episodes, mut t) = (0u64, 0u64, 0.0f64);
     while t < sim_s {
         let mut records = Vec::new();
-        let summary = run_episode(robot, controller, schedule, episode_seed(seed, episodes), &mut |r, _| records.push(*r))?;
+        let summary = run_episode(
+            robot,
+            controller,
+            schedule,
+            episode_seed(seed, episodes),
+            &mut |r, _| records.push(*r),
+        )?;
         episodes += 1;
         for r in &records {
             samples += 1;
@@ -159,19 +169,34 @@ fn run_for<R: Robot + ?Sized>(
 }
 
 /// All three phases on `robot` (a simulator), from an untrained architecture.
-pub fn pretrain<R: Robot + ?Sized>(scenario: &Scenario, robot: &mut R, seed: u64, progress: &mut ProgressFn) -> Result<(ControllerState, PretrainReport), ControlError> {
+pub fn pretrain<R: Robot + ?Sized>(
+    scenario: &Scenario,
+    robot: &mut R,
+    seed: u64,
+    progress: &mut ProgressFn,
+) -> Result<(ControllerState, PretrainReport), ControlError> {
     let p = &scenario.pretrain;
     let dt = scenario.robot.control_period_s;
 
     // 1. The CPG by LMS.
     let mut controller = Controller::new(scenario, seed)?;
-    let cpg = controller
-        .cpg
-        .pretrain(&scenario.robot, scenario.gait.step_height_m, p, seed, &mut |f| progress("cpg", f))?;
+    let cpg = controller.cpg.pretrain(
+        &scenario.robot,
+        scenario.gait.step_height_m,
+        p,
+        seed,
+        &mut |f| progress("cpg", f),
+    )?;
     let schedule = learning_schedule(scenario);
 
     // 2. The posture CMAC with its two teachers, sigma 0, the teachers trusted (r_hat = 1).
-    let mut posture = PhaseReport { samples: 0, sim_s: 0.0, episodes: 0, final_error: 0.0, error_name: "mean_abs_posture_rad".into() };
+    let mut posture = PhaseReport {
+        samples: 0,
+        sim_s: 0.0,
+        episodes: 0,
+        final_error: 0.0,
+        error_name: "mean_abs_posture_rad".into(),
+    };
     if scenario.posture.enabled && p.posture_sim_s > 0.0 {
         let mut teaching = Controller::new(scenario, seed)?;
         teaching.load(&controller.save())?;
@@ -179,7 +204,14 @@ pub fn pretrain<R: Robot + ?Sized>(scenario: &Scenario, robot: &mut R, seed: u64
         let weight = scenario.critic.posture;
         let mut posture_params = scenario.posture.clone();
         posture_params.alpha = p.posture_alpha;
-        teaching.register(Box::new(PostureGuardian::new(&posture_params)?.with_ankle_teacher(p.ankle_teacher_kp, p.ankle_teacher_kd, dt)), weight);
+        teaching.register(
+            Box::new(PostureGuardian::new(&posture_params)?.with_ankle_teacher(
+                p.ankle_teacher_kp,
+                p.ankle_teacher_kd,
+                dt,
+            )),
+            weight,
+        );
         teaching.register(
             Box::new(StepLengthTeacher {
                 kp: p.step_teacher_kp,
@@ -192,53 +224,116 @@ pub fn pretrain<R: Robot + ?Sized>(scenario: &Scenario, robot: &mut R, seed: u64
             0.0,
         );
         if p.posture_disturbance_rad > 0.0 {
-            teaching.register(Box::new(AnkleDisturbance { max_rad: p.posture_disturbance_rad, offset_rad: 0.0, rng: ChaCha8Rng::seed_from_u64(seed ^ 0xd157) }), 0.0);
+            teaching.register(
+                Box::new(AnkleDisturbance {
+                    max_rad: p.posture_disturbance_rad,
+                    offset_rad: 0.0,
+                    rng: ChaCha8Rng::seed_from_u64(seed ^ 0xd157),
+                }),
+                0.0,
+            );
         }
-        teaching.set_mode(Mode { cpg_learns: false, guardians_learn: true, critics_learn: true, exploration_learns: false, sigma_override_rad: Some(0.0), guardian_r_hat_override: Some(1.0) });
+        teaching.set_mode(Mode {
+            cpg_learns: false,
+            guardians_learn: true,
+            critics_learn: true,
+            exploration_learns: false,
+            sigma_override_rad: Some(0.0),
+            guardian_r_hat_override: Some(1.0),
+        });
         // Final error: the mean |posture| the teachers and the CMAC together held, over the
         // last fifth of the samples.
         let (mut abs_sum, mut n) = (0.0, 0u64);
-        let (samples, episodes, sim_s) = run_for(robot, &mut teaching, &schedule, seed ^ 0x1, p.posture_sim_s, "posture", progress, &mut |_, r, done| {
-            if done > 0.8 {
-                abs_sum += r.ctx.sensors.posture_rad.abs();
-                n += 1;
-            }
-        })?;
+        let (samples, episodes, sim_s) = run_for(
+            robot,
+            &mut teaching,
+            &schedule,
+            seed ^ 0x1,
+            p.posture_sim_s,
+            "posture",
+            progress,
+            &mut |_, r, done| {
+                if done > 0.8 {
+                    abs_sum += r.ctx.sensors.posture_rad.abs();
+                    n += 1;
+                }
+            },
+        )?;
         controller.load(&teaching.save())?;
-        posture = PhaseReport { samples, sim_s, episodes, final_error: abs_sum / n.max(1) as f64, error_name: "mean_abs_posture_rad".into() };
+        posture = PhaseReport {
+            samples,
+            sim_s,
+            episodes,
+            final_error: abs_sum / n.max(1) as f64,
+            error_name: "mean_abs_posture_rad".into(),
+        };
     }
 
     // 3. The critics, sigma switching on and off at random times.
-    let mut critics = PhaseReport { samples: 0, sim_s: 0.0, episodes: 0, final_error: 0.0, error_name: "mean_abs_td_error".into() };
+    let mut critics = PhaseReport {
+        samples: 0,
+        sim_s: 0.0,
+        episodes: 0,
+        final_error: 0.0,
+        error_name: "mean_abs_td_error".into(),
+    };
     if p.critic_sim_s > 0.0 {
-        controller.set_mode(Mode { cpg_learns: false, guardians_learn: false, critics_learn: true, exploration_learns: false, sigma_override_rad: Some(0.0), guardian_r_hat_override: None });
+        controller.set_mode(Mode {
+            cpg_learns: false,
+            guardians_learn: false,
+            critics_learn: true,
+            exploration_learns: false,
+            sigma_override_rad: Some(0.0),
+            guardian_r_hat_override: None,
+        });
         let mut rng = ChaCha8Rng::seed_from_u64(seed ^ 0xc0ffee);
         let mut next_switch = exp_sample(&mut rng, p.critic_switch_mean_s);
         let mut on = false;
         let (mut abs_sum, mut count) = (0.0, 0u64);
         let mut elapsed = 0.0;
-        let (samples, episodes, sim_s) = run_for(robot, &mut controller, &schedule, seed ^ 0x2, p.critic_sim_s, "critics", progress, &mut |ctl, r, done| {
-            elapsed += dt;
-            if elapsed >= next_switch {
-                on = !on;
-                next_switch = elapsed + exp_sample(&mut rng, p.critic_switch_mean_s);
-                let mut mode = ctl.mode;
-                mode.sigma_override_rad = Some(if on { p.critic_sigma_rad } else { 0.0 });
-                ctl.set_mode(mode);
-            }
-            if done > 0.8 {
-                abs_sum += r.total_critic.abs();
-                count += 1;
-            }
-        })?;
-        critics = PhaseReport { samples, sim_s, episodes, final_error: abs_sum / count.max(1) as f64, error_name: "mean_abs_td_error".into() };
+        let (samples, episodes, sim_s) = run_for(
+            robot,
+            &mut controller,
+            &schedule,
+            seed ^ 0x2,
+            p.critic_sim_s,
+            "critics",
+            progress,
+            &mut |ctl, r, done| {
+                elapsed += dt;
+                if elapsed >= next_switch {
+                    on = !on;
+                    next_switch = elapsed + exp_sample(&mut rng, p.critic_switch_mean_s);
+                    let mut mode = ctl.mode;
+                    mode.sigma_override_rad = Some(if on { p.critic_sigma_rad } else { 0.0 });
+                    ctl.set_mode(mode);
+                }
+                if done > 0.8 {
+                    abs_sum += r.total_critic.abs();
+                    count += 1;
+                }
+            },
+        )?;
+        critics = PhaseReport {
+            samples,
+            sim_s,
+            episodes,
+            final_error: abs_sum / count.max(1) as f64,
+            error_name: "mean_abs_td_error".into(),
+        };
     }
     controller.set_mode(Mode::learning());
-    Ok((controller.save(), PretrainReport { cpg, posture, critics }))
+    Ok((
+        controller.save(),
+        PretrainReport {
+            cpg,
+            posture,
+            critics,
+        },
+    ))
 }
 
 fn exp_sample(rng: &mut ChaCha8Rng, mean_s: f64) -> f64 {
     let u: f64 = rng.random_range(f64::EPSILON..1.0);
     -mean_s * u.ln()
 }
-

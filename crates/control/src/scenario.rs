@@ -49,12 +49,28 @@ pub struct CriticParams {
     pub beta: f64,
 }
 
+/// How the CMAC layers of the CPG's periodic phase input are shifted.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum PhaseShifts {
+    /// Layer i shifted by i cells, the paper's "box size / layers" rule as on a line. With
+    /// a resolution that the layer count does not divide (10 cells, 4 layers), every layer's
+    /// short box at the seam falls in the same part of the period.
+    Uniform,
+    /// Layer i shifted by round(i R / L) cells, spreading the short boxes evenly round the
+    /// period (the paper's "irregular shifting distances"): both halves of the period, and
+    /// so both legs, are represented alike.
+    Balanced,
+}
+
 /// The central pattern generator (section 3.1).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct CpgParams {
     /// Phase, walking period, step length.
     pub size: CmacSize,
+    /// Layer shifts of the phase input.
+    pub phase_shifts: PhaseShifts,
     /// Learning rate alpha of eq. (1).
     pub alpha: f64,
     /// How the CPG learns from the guardians' corrective actions (section 3.1 offers both):
@@ -279,12 +295,14 @@ impl Scenario {
 
     /// The embedded paper scenario.
     pub fn paper() -> Scenario {
-        Scenario::from_json(PAPER_LABEL, PAPER_JSON).expect("the embedded paper scenario is valid (a test checks it)")
+        Scenario::from_json(PAPER_LABEL, PAPER_JSON)
+            .expect("the embedded paper scenario is valid (a test checks it)")
     }
 
     /// The embedded hardware-emulator scenario.
     pub fn hardware() -> Scenario {
-        Scenario::from_json(HARDWARE_LABEL, HARDWARE_JSON).expect("the embedded hardware scenario is valid (a test checks it)")
+        Scenario::from_json(HARDWARE_LABEL, HARDWARE_JSON)
+            .expect("the embedded hardware scenario is valid (a test checks it)")
     }
 
     /// Read a scenario file, or the embedded default for `None`.
@@ -310,10 +328,25 @@ impl Scenario {
             return Err(top.error("name", "is empty"));
         }
         self.robot.validate(&top.at("robot"))?;
-        self.sim.validate(&top.at("sim"), self.robot.control_period_s, self.robot.pid_period_s)?;
+        self.sim.validate(
+            &top.at("sim"),
+            self.robot.control_period_s,
+            self.robot.pid_period_s,
+        )?;
         let c = top.at("gait");
-        c.within("step_length_m", self.gait.step_length_m, -0.1, 0.3, "m (the CPG's step length range, section 4.1)")?;
-        c.positive("period_s", self.gait.period_s, 2.0, "s (the CPG's period range, section 4.1)")?;
+        c.within(
+            "step_length_m",
+            self.gait.step_length_m,
+            -0.1,
+            0.3,
+            "m (the CPG's step length range, section 4.1)",
+        )?;
+        c.positive(
+            "period_s",
+            self.gait.period_s,
+            2.0,
+            "s (the CPG's period range, section 4.1)",
+        )?;
         c.within("step_height_m", self.gait.step_height_m, 0.0, 0.2, "m")?;
         c.within("ramp_s", self.gait.ramp_s, 0.0, 60.0, "s")?;
         if self.gait.period_s < 4.0 * self.robot.control_period_s {
@@ -325,7 +358,12 @@ impl Scenario {
         c.within("supervised_alpha", self.cpg.supervised_alpha, 0.0, 1.0, "")?;
         let c = top.at("posture");
         c.positive("clip_rad", self.posture.clip_rad, 1.5, "rad")?;
-        c.positive("threshold_rad", self.posture.threshold_rad, self.posture.clip_rad, "rad (below clip_rad)")?;
+        c.positive(
+            "threshold_rad",
+            self.posture.threshold_rad,
+            self.posture.clip_rad,
+            "rad (below clip_rad)",
+        )?;
         size_ok(&c.at("size"), &self.posture.size, 3)?;
         c.within("alpha", self.posture.alpha, 0.0, 1.0, "")?;
         critic_ok(&c.at("critic"), &self.posture.critic, 3)?;
@@ -335,33 +373,82 @@ impl Scenario {
         let [lo, hi] = self.height.height_range_m;
         c.within("height_range_m[0]", lo, 0.0, 5.0, "m")?;
         if !(hi.is_finite() && hi > lo && hi <= 5.0) {
-            return Err(c.error("height_range_m[1]", format!("= {hi}: must exceed height_range_m[0] = {lo} and be at most 5 m")));
+            return Err(c.error(
+                "height_range_m[1]",
+                format!("= {hi}: must exceed height_range_m[0] = {lo} and be at most 5 m"),
+            ));
         }
         size_ok(&c.at("size"), &self.height.size, 2)?;
         c.within("alpha", self.height.alpha, 0.0, 1.0, "")?;
         critic_ok(&c.at("critic"), &self.height.critic, 2)?;
         let c = top.at("step");
-        c.within("obstacle_height_m", self.step.obstacle_height_m, 0.0, 0.2, "m")?;
-        c.within("obstacle_length_per_step", self.step.obstacle_length_per_step, 0.0, 0.95, "(a fraction of S; the gaps must stay open)")?;
-        c.within("obstacle_length_offset_m", self.step.obstacle_length_offset_m, 0.0, 0.2, "m")?;
-        top.at("energy").positive("energy_scale_j", self.energy.energy_scale_j, 1e6, "J")?;
+        c.within(
+            "obstacle_height_m",
+            self.step.obstacle_height_m,
+            0.0,
+            0.2,
+            "m",
+        )?;
+        c.within(
+            "obstacle_length_per_step",
+            self.step.obstacle_length_per_step,
+            0.0,
+            0.95,
+            "(a fraction of S; the gaps must stay open)",
+        )?;
+        c.within(
+            "obstacle_length_offset_m",
+            self.step.obstacle_length_offset_m,
+            0.0,
+            0.2,
+            "m",
+        )?;
+        top.at("energy")
+            .positive("energy_scale_j", self.energy.energy_scale_j, 1e6, "J")?;
         let c = top.at("bang_bang");
-        c.positive("threshold_rad", self.bang_bang.threshold_rad, self.posture.clip_rad, "rad (below posture.clip_rad)")?;
+        c.positive(
+            "threshold_rad",
+            self.bang_bang.threshold_rad,
+            self.posture.clip_rad,
+            "rad (below posture.clip_rad)",
+        )?;
         size_ok(&c.at("size"), &self.bang_bang.size, 3)?;
-        c.within("hip_action_rad", self.bang_bang.hip_action_rad, 0.0, 0.5, "rad")?;
+        c.within(
+            "hip_action_rad",
+            self.bang_bang.hip_action_rad,
+            0.0,
+            0.5,
+            "rad",
+        )?;
         c.within("alpha", self.bang_bang.alpha, 0.0, 1.0, "")?;
         if !self.any_guardian_or_learning() {
             return Err(top.error("posture.enabled", "every peripheral controller is switched off, or nothing can learn (every learning rate is 0): refused"));
         }
         let c = top.at("critic");
-        for (name, w) in [("posture", self.critic.posture), ("height", self.critic.height), ("energy", self.critic.energy), ("step", self.critic.step)] {
+        for (name, w) in [
+            ("posture", self.critic.posture),
+            ("height", self.critic.height),
+            ("energy", self.critic.energy),
+            ("step", self.critic.step),
+        ] {
             c.within(name, w, 0.0, 1e3, "")?;
         }
         let total = self.critic_weight_total();
         if total <= 0.0 {
-            return Err(c.error("posture", "every enabled critic has weight 0: the total critic would be undefined"));
+            return Err(c.error(
+                "posture",
+                "every enabled critic has weight 0: the total critic would be undefined",
+            ));
         }
-        let minor = (if self.energy.enabled { self.critic.energy } else { 0.0 }) + (if self.step.enabled { self.critic.step } else { 0.0 });
+        let minor = (if self.energy.enabled {
+            self.critic.energy
+        } else {
+            0.0
+        }) + (if self.step.enabled {
+            self.critic.step
+        } else {
+            0.0
+        });
         let major = total - minor;
         if major > 0.0 && minor / total >= 0.05 {
             return Err(c.error(
@@ -371,22 +458,47 @@ impl Scenario {
         }
         let c = top.at("actor");
         let s = &self.actor.ssr;
-        c.at("ssr").positive("lambda", s.lambda, 0.999_999, "(below 1)")?;
-        c.at("ssr").positive("gamma", s.gamma, 0.999_999, "(below 1)")?;
+        c.at("ssr")
+            .positive("lambda", s.lambda, 0.999_999, "(below 1)")?;
+        c.at("ssr")
+            .positive("gamma", s.gamma, 0.999_999, "(below 1)")?;
         c.at("ssr").within("k", s.k, 0.0, 100.0, "")?;
         let v = &self.actor.srv;
         c.at("srv").positive("rho", v.rho, 1.0, "")?;
         c.at("srv").within("k", v.k, 0.0, 100.0, "")?;
-        c.at("srv").positive("sigma_floor", v.sigma_floor, 1.0, "rad")?;
-        c.within("exploration_time_constant_s", self.actor.exploration_time_constant_s, 0.0, 10.0, "s")?;
-        c.positive("max_increment_rad", self.actor.max_increment_rad, 1.0, "rad")?;
+        c.at("srv")
+            .positive("sigma_floor", v.sigma_floor, 1.0, "rad")?;
+        c.within(
+            "exploration_time_constant_s",
+            self.actor.exploration_time_constant_s,
+            0.0,
+            10.0,
+            "s",
+        )?;
+        c.positive(
+            "max_increment_rad",
+            self.actor.max_increment_rad,
+            1.0,
+            "rad",
+        )?;
         let nyquist = 0.5 / self.robot.control_period_s;
-        c.positive("filter_cutoff_hz", self.actor.filter_cutoff_hz, nyquist, "Hz (up to half the control rate)")?;
+        c.positive(
+            "filter_cutoff_hz",
+            self.actor.filter_cutoff_hz,
+            nyquist,
+            "Hz (up to half the control rate)",
+        )?;
         let c = top.at("pretrain");
         let p = &self.pretrain;
-        for (name, [a, b], lo, hi) in [("cpg_step_lengths_m", p.cpg_step_lengths_m, -0.1, 0.3), ("cpg_periods_s", p.cpg_periods_s, 0.05, 2.0)] {
+        for (name, [a, b], lo, hi) in [
+            ("cpg_step_lengths_m", p.cpg_step_lengths_m, -0.1, 0.3),
+            ("cpg_periods_s", p.cpg_periods_s, 0.05, 2.0),
+        ] {
             if !(a.is_finite() && b.is_finite() && a >= lo && b <= hi && a < b) {
-                return Err(c.error(name, format!("= [{a}, {b}]: must be an increasing pair within [{lo}, {hi}]")));
+                return Err(c.error(
+                    name,
+                    format!("= [{a}, {b}]: must be an increasing pair within [{lo}, {hi}]"),
+                ));
             }
         }
         c.count("cpg_grid_points", p.cpg_grid_points as u64, 2, 1000)?;
@@ -395,9 +507,27 @@ impl Scenario {
         c.positive("cpg_alpha", p.cpg_alpha, 1.0, "")?;
         c.within("posture_sim_s", p.posture_sim_s, 0.0, 36_000.0, "s")?;
         c.within("posture_alpha", p.posture_alpha, 0.0, 1.0, "")?;
-        c.within("posture_disturbance_rad", p.posture_disturbance_rad, 0.0, 0.5, "rad")?;
-        c.within("ankle_teacher_kp", p.ankle_teacher_kp, 0.0, 100.0, "rad/rad")?;
-        c.within("ankle_teacher_kd", p.ankle_teacher_kd, 0.0, 10.0, "rad s/rad")?;
+        c.within(
+            "posture_disturbance_rad",
+            p.posture_disturbance_rad,
+            0.0,
+            0.5,
+            "rad",
+        )?;
+        c.within(
+            "ankle_teacher_kp",
+            p.ankle_teacher_kp,
+            0.0,
+            100.0,
+            "rad/rad",
+        )?;
+        c.within(
+            "ankle_teacher_kd",
+            p.ankle_teacher_kd,
+            0.0,
+            10.0,
+            "rad s/rad",
+        )?;
         c.within("step_teacher_kp", p.step_teacher_kp, 0.0, 10.0, "m/rad")?;
         c.within("step_teacher_kd", p.step_teacher_kd, 0.0, 10.0, "m s/rad")?;
         c.within("critic_sim_s", p.critic_sim_s, 0.0, 36_000.0, "s")?;
@@ -407,7 +537,13 @@ impl Scenario {
         let l = &self.learning;
         c.positive("target_walk_s", l.target_walk_s, 36_000.0, "s")?;
         if l.target_walk_s < 2.0 * self.gait.ramp_s {
-            return Err(c.error("target_walk_s", format!("must allow the step-length ramp up and down (2 x gait.ramp_s = {} s)", 2.0 * self.gait.ramp_s)));
+            return Err(c.error(
+                "target_walk_s",
+                format!(
+                    "must allow the step-length ramp up and down (2 x gait.ramp_s = {} s)",
+                    2.0 * self.gait.ramp_s
+                ),
+            ));
         }
         c.positive("max_sim_hours", l.max_sim_hours, 1000.0, "h")?;
         c.count("average_episodes", l.average_episodes as u64, 1, 100_000)?;
@@ -434,15 +570,30 @@ impl Scenario {
     }
 
     fn any_guardian_or_learning(&self) -> bool {
-        let guardians = self.posture.enabled || self.height.enabled || self.step.enabled || self.energy.enabled || self.bang_bang.enabled;
-        let supervised = self.cpg.learn_from_guardians == GuardianLearning::Supervised && self.cpg.supervised_alpha > 0.0;
-        guardians && (self.cpg.alpha > 0.0 || supervised || self.posture.alpha > 0.0 || self.height.alpha > 0.0)
+        let guardians = self.posture.enabled
+            || self.height.enabled
+            || self.step.enabled
+            || self.energy.enabled
+            || self.bang_bang.enabled;
+        let supervised = self.cpg.learn_from_guardians == GuardianLearning::Supervised
+            && self.cpg.supervised_alpha > 0.0;
+        guardians
+            && (self.cpg.alpha > 0.0
+                || supervised
+                || self.posture.alpha > 0.0
+                || self.height.alpha > 0.0)
     }
 }
 
 fn size_ok(c: &Check, size: &CmacSize, inputs: usize) -> Result<(), ScenarioError> {
     if size.resolutions.len() != inputs {
-        return Err(c.error("resolutions", format!("has {} entries: this CMAC has {inputs} inputs", size.resolutions.len())));
+        return Err(c.error(
+            "resolutions",
+            format!(
+                "has {} entries: this CMAC has {inputs} inputs",
+                size.resolutions.len()
+            ),
+        ));
     }
     for (i, r) in size.resolutions.iter().enumerate() {
         c.count(&format!("resolutions[{i}]"), *r as u64, 1, 10_000)?;
@@ -476,7 +627,10 @@ mod tests {
         assert_eq!(paper.cpg.size.resolutions, vec![10, 10, 10]);
         assert_eq!(paper.cpg.size.layers, 4);
         let hardware = Scenario::hardware();
-        assert_eq!(hardware.robot.model, paper.robot.model, "the emulated robot is an instance of the same design");
+        assert_eq!(
+            hardware.robot.model, paper.robot.model,
+            "the emulated robot is an instance of the same design"
+        );
         assert_ne!(hardware.robot, paper.robot, "but not the model itself");
         assert!(!hardware.sim.imperfections.is_none());
     }
@@ -497,7 +651,8 @@ mod tests {
         assert_eq!(e.field, "sim.physics_dt_s");
         let e = edited(|v| v["gait"]["step_length_m"] = 0.5.into()).unwrap_err();
         assert_eq!(e.field, "gait.step_length_m");
-        let e = edited(|v| v["cpg"]["size"]["resolutions"] = serde_json::json!([10, 10])).unwrap_err();
+        let e =
+            edited(|v| v["cpg"]["size"]["resolutions"] = serde_json::json!([10, 10])).unwrap_err();
         assert_eq!(e.field, "cpg.size.resolutions");
     }
 

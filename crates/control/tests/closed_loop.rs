@@ -18,10 +18,31 @@ fn scenario() -> Scenario {
     s
 }
 
-fn learn_for(s: &Scenario, controller: &mut Controller, progress: &mut Progress, seed: u64, episodes: u64) {
+fn learn_for(
+    s: &Scenario,
+    controller: &mut Controller,
+    progress: &mut Progress,
+    seed: u64,
+    episodes: u64,
+) {
     let mut sim = Simulator::new(s.robot.clone(), s.sim.clone(), seed).unwrap();
     let stop_at = progress.episodes + episodes;
-    learn(&mut sim, controller, s, seed, progress, f64::INFINITY, &mut |p, _| Ok(if p.episodes >= stop_at { Flow::Stop } else { Flow::Continue })).unwrap();
+    learn(
+        &mut sim,
+        controller,
+        s,
+        seed,
+        progress,
+        f64::INFINITY,
+        &mut |p, _| {
+            Ok(if p.episodes >= stop_at {
+                Flow::Stop
+            } else {
+                Flow::Continue
+            })
+        },
+    )
+    .unwrap();
 }
 
 #[test]
@@ -37,14 +58,27 @@ fn learning_changes_finite_weights_and_resumes_exactly() {
     a.load(&pretrained).unwrap();
     let mut progress = Progress::default();
     learn_for(&s, &mut a, &mut progress, seed, 3);
-    assert!(progress.walking_s > 0.5, "the robot walked a little: {progress:?}");
+    assert!(
+        progress.walking_s > 0.5,
+        "the robot walked a little: {progress:?}"
+    );
     let after = a.save();
     assert_ne!(after.cpg, pretrained.cpg, "the CPG learned");
-    assert_ne!(after.guardians, pretrained.guardians, "the guardians or their critics learned");
+    assert_ne!(
+        after.guardians, pretrained.guardians,
+        "the guardians or their critics learned"
+    );
     assert!(after.cpg.weights().iter().all(|w| w.is_finite()));
 
     // The checkpoint round-trips exactly through JSON.
-    let checkpoint = Checkpoint::new(Stage::LearnedSim, &s, seed, after.clone(), progress.clone(), Some(report));
+    let checkpoint = Checkpoint::new(
+        Stage::LearnedSim,
+        &s,
+        seed,
+        after.clone(),
+        progress.clone(),
+        Some(report),
+    );
     let back = Checkpoint::from_json("round-trip", &checkpoint.to_json()).unwrap();
     assert_eq!(back, checkpoint);
 
@@ -65,15 +99,28 @@ fn learning_changes_finite_weights_and_resumes_exactly() {
 fn a_checkpoint_of_another_version_or_damaged_is_refused() {
     let s = scenario();
     let c = Controller::new(&s, 1).unwrap();
-    let checkpoint = Checkpoint::new(Stage::Pretrained, &s, 1, c.save(), Progress::default(), None);
+    let checkpoint = Checkpoint::new(
+        Stage::Pretrained,
+        &s,
+        1,
+        c.save(),
+        Progress::default(),
+        None,
+    );
     let mut v: serde_json::Value = serde_json::from_str(&checkpoint.to_json()).unwrap();
     v["format_version"] = 99.into();
-    let e = Checkpoint::from_json("old.json", &v.to_string()).unwrap_err().to_string();
+    let e = Checkpoint::from_json("old.json", &v.to_string())
+        .unwrap_err()
+        .to_string();
     assert!(e.contains("version 99") && e.contains("old.json"), "{e}");
     let text = checkpoint.to_json();
-    let e = Checkpoint::from_json("cut.json", &text[..text.len() / 2]).unwrap_err().to_string();
+    let e = Checkpoint::from_json("cut.json", &text[..text.len() / 2])
+        .unwrap_err()
+        .to_string();
     assert!(e.contains("damaged") && e.contains("cut.json"), "{e}");
-    let e = Checkpoint::from_json("x.json", "{\"format\": \"something else\"}").unwrap_err().to_string();
+    let e = Checkpoint::from_json("x.json", "{\"format\": \"something else\"}")
+        .unwrap_err()
+        .to_string();
     assert!(e.contains("not a biped checkpoint"), "{e}");
     // A checkpoint whose CMACs were sized for another scenario is refused when loaded.
     let mut resized = s.clone();

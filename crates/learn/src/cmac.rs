@@ -32,8 +32,12 @@
 //! is `((q + L - 1 - s) mod R) / L`, so boxes straddle the seam and training just before
 //! the seam generalises to just after it (not merely `x mod period`). When `L` divides
 //! `R` every box is `L` cells wide; otherwise each layer has one short box of `R mod L`
-//! cells, at a different place in each layer. The CPG reads its time input this way
-//! (section 4.1: "the time t is periodic with period T").
+//! cells; with the default shifts (layer `i` by `i` cells) those short boxes sit side by
+//! side, all in one part of the circle. A periodic input accepts shifts up to its
+//! resolution, which also move where each layer's short box falls: shifts of about
+//! `i R / L` spread them evenly round the circle (see [`balanced_periodic_shifts`]). The CPG
+//! reads its time input as a periodic input (section 4.1: "the time t is periodic with
+//! period T").
 //!
 //! **Learning rate normalisation.** The output is `a = (1/L) Σ w`, so literally
 //! `∂a/∂w = 1/L`. We fold that `1/L` into α, in other words each active weight moves by
@@ -56,6 +60,18 @@
 use crate::error::{check_finite, check_finite_scalar, check_len, LearnError};
 use serde::{Deserialize, Serialize};
 use std::f64::consts::PI;
+
+/// Per-layer shifts for a periodic input of `resolution` cells and `layers` layers that
+/// spread the layers' short boxes (when `layers` does not divide `resolution`) evenly round
+/// the circle: layer `i` is shifted by `round(i resolution / layers)` cells. When the
+/// resolution is even and the layer count is even, shifting the input by half a period
+/// maps the layers onto one another, so a function and its half-period shift (a biped's
+/// two legs) are represented alike.
+pub fn balanced_periodic_shifts(resolution: usize, layers: usize) -> Vec<usize> {
+    (0..layers)
+        .map(|i| ((i * resolution) as f64 / layers as f64).round() as usize % resolution.max(1))
+        .collect()
+}
 
 /// Most generalisation layers a CMAC may have (an [`Activation`] is a fixed array).
 pub const MAX_LAYERS: usize = 32;
@@ -150,7 +166,8 @@ pub struct CmacConfig {
     pub outputs: usize,
     /// Number of generalisation layers, 1 to [`MAX_LAYERS`]; a box spans this many cells.
     pub layers: usize,
-    /// Optional shifts in cells, `shifts[layer][input]`, each below `layers`. `None`
+    /// Optional shifts in cells, `shifts[layer][input]`, each below `layers` (below the
+    /// resolution for a periodic input, where a larger shift also moves the seam). `None`
     /// means layer `i` is shifted by `i` cells on every input.
     #[serde(default)]
     pub shifts: Option<Vec<Vec<usize>>>,
@@ -553,13 +570,25 @@ impl Cmac {
                             format!("needs one shift per input ({n_inputs}), got {}", row.len()),
                         ));
                     }
-                    if let Some(d) = row.iter().position(|&v| v >= layers) {
+                    // On a line a shift of L cells or more repeats a smaller one; on a circle
+                    // (a periodic input) it also moves the seam, so any shift below the
+                    // resolution is meaningful there.
+                    let limit = |d: usize| {
+                        if quantisers[d].periodic {
+                            quantisers[d].resolution
+                        } else {
+                            layers
+                        }
+                    };
+                    if let Some(d) = (0..row.len()).find(|&d| row[d] >= limit(d)) {
+                        let what = if quantisers[d].periodic {
+                            "the resolution of this periodic input"
+                        } else {
+                            "the number of layers"
+                        };
                         return Err(LearnError::invalid(
                             format!("shifts[{i}][{d}]"),
-                            format!(
-                                "must be below the number of layers ({layers}), got {}",
-                                row[d]
-                            ),
+                            format!("must be below {what} ({}), got {}", limit(d), row[d]),
                         ));
                     }
                 }
@@ -569,7 +598,12 @@ impl Cmac {
         let mut offsets = vec![0usize; layers * n_inputs];
         for (i, row) in shifts.iter().enumerate() {
             for (d, &s) in row.iter().enumerate() {
-                offsets[i * n_inputs + d] = layers - 1 - s;
+                let q = &quantisers[d];
+                offsets[i * n_inputs + d] = if q.periodic {
+                    (layers - 1 + q.resolution - s % q.resolution) % q.resolution
+                } else {
+                    layers - 1 - s
+                };
             }
         }
 
@@ -1681,5 +1715,67 @@ mod tests {
             cmac.output(&[t + k as f64 * period, u], &mut b).unwrap();
             prop_assert_eq!(a, b);
         }
+    }
+}
+
+#[cfg(test)]
+mod periodic_shift_tests {
+    use super::*;
+
+    /// The output profile around `x0` after one LMS step to 1 there, from zero weights.
+    fn profile(shifts: Option<Vec<usize>>, x0: f64) -> Vec<f64> {
+        let spec = InputSpec::periodic("phase", 0.0, 1.0, 10);
+        let mut config = CmacConfig::new(vec![spec], 1, 4);
+        if let Some(s) = shifts {
+            config = config.with_shifts(s.into_iter().map(|v| vec![v]).collect());
+        }
+        let mut cmac = Cmac::new(config).unwrap();
+        cmac.lms(&[x0], &[1.0], 1.0).unwrap();
+        (0..10)
+            .map(|k| {
+                let mut out = [0.0];
+                cmac.output(&[(x0 + k as f64 / 10.0).rem_euclid(1.0)], &mut out)
+                    .unwrap();
+                out[0]
+            })
+            .collect()
+    }
+
+    #[test]
+    fn balanced_shifts_represent_both_halves_of_the_period_alike() {
+        assert_eq!(balanced_periodic_shifts(10, 4), vec![0, 3, 5, 8]);
+        assert_eq!(balanced_periodic_shifts(12, 4), vec![0, 3, 6, 9]);
+        let balanced = Some(balanced_periodic_shifts(10, 4));
+        let mut uniform_differs = false;
+        for c in 0..10 {
+            let x0 = (c as f64 + 0.5) / 10.0;
+            let x1 = (x0 + 0.5).rem_euclid(1.0);
+            assert_eq!(
+                profile(balanced.clone(), x0),
+                profile(balanced.clone(), x1),
+                "cell {c}"
+            );
+            uniform_differs |= profile(None, x0) != profile(None, x1);
+        }
+        assert!(
+            uniform_differs,
+            "with the default shifts the short boxes sit in one half of the period"
+        );
+    }
+
+    #[test]
+    fn periodic_shifts_may_reach_the_resolution_but_clipped_ones_not_the_layers() {
+        let periodic = CmacConfig::new(vec![InputSpec::periodic("p", 0.0, 1.0, 10)], 1, 4);
+        assert!(Cmac::new(
+            periodic
+                .clone()
+                .with_shifts(vec![vec![0], vec![3], vec![5], vec![9]])
+        )
+        .is_ok());
+        assert!(
+            Cmac::new(periodic.with_shifts(vec![vec![0], vec![3], vec![5], vec![10]])).is_err()
+        );
+        let clipped = CmacConfig::new(vec![InputSpec::clipped("x", 0.0, 1.0, 10)], 1, 4);
+        assert!(Cmac::new(clipped.with_shifts(vec![vec![0], vec![1], vec![2], vec![4]])).is_err());
     }
 }

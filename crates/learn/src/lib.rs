@@ -37,7 +37,9 @@ pub mod figures;
 pub mod gaussian;
 pub mod td;
 
-pub use cmac::{Activation, Cmac, CmacConfig, InputKind, InputSpec, Memory};
+pub use cmac::{
+    balanced_periodic_shifts, Activation, Cmac, CmacConfig, InputKind, InputSpec, Memory,
+};
 pub use error::LearnError;
 pub use exploration::{ssr_scale, Exploration, ExplorationRule, Srv, SrvParams, Ssr, SsrParams};
 pub use gaussian::GaussianUnit;

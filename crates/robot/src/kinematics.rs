@@ -91,7 +91,12 @@ pub fn leg_ik(params: &RobotParams, torso_rad: f64, foot: FootPose) -> Result<[f
     let ax = foot.x_m - h * fx;
     let ay = foot.y_m - h * fy;
     let reach = (ax * ax + ay * ay).sqrt();
-    let err = IkError { x_m: foot.x_m, y_m: foot.y_m, reach_m: reach, leg_m: l1 + l2 };
+    let err = IkError {
+        x_m: foot.x_m,
+        y_m: foot.y_m,
+        reach_m: reach,
+        leg_m: l1 + l2,
+    };
     if reach > l1 + l2 + 1e-4 || reach < (l1 - l2).abs() + 1e-6 || !reach.is_finite() {
         return Err(err);
     }
@@ -149,7 +154,10 @@ pub struct Sensors {
 impl Sensors {
     /// Sensors from the eight encoder counts.
     pub fn from_counts(params: &RobotParams, counts: &[i32; ENCODERS]) -> Sensors {
-        Sensors::from_angles(params, &angles_from_counts(counts, params.encoder_counts_per_rev))
+        Sensors::from_angles(
+            params,
+            &angles_from_counts(counts, params.encoder_counts_per_rev),
+        )
     }
 
     /// Sensors from the eight encoder angles.
@@ -157,11 +165,19 @@ impl Sensors {
         let (posture, height, hip_x) = body_from_arm(params, angles[SHOULDER], angles[HAND]);
         let feet = Leg::BOTH.map(|leg| {
             let j = |k| angles[joint_index(leg, k)];
-            let mut f = leg_fk(params, posture, [j(JointKind::Hip), j(JointKind::Knee), j(JointKind::Ankle)]);
+            let mut f = leg_fk(
+                params,
+                posture,
+                [j(JointKind::Hip), j(JointKind::Knee), j(JointKind::Ankle)],
+            );
             f.y_m += height;
             f
         });
-        let support_leg = if feet[0].y_m <= feet[1].y_m { Leg::Right } else { Leg::Left };
+        let support_leg = if feet[0].y_m <= feet[1].y_m {
+            Leg::Right
+        } else {
+            Leg::Left
+        };
         Sensors {
             joints_rad: std::array::from_fn(|i| angles[i]),
             posture_rad: posture,
@@ -193,7 +209,8 @@ mod tests {
     use super::*;
 
     pub(crate) fn params() -> RobotParams {
-        let v: serde_json::Value = serde_json::from_str(include_str!("../../../scenarios/paper.json")).unwrap();
+        let v: serde_json::Value =
+            serde_json::from_str(include_str!("../../../scenarios/paper.json")).unwrap();
         serde_json::from_value(v["robot"].clone()).unwrap()
     }
 
@@ -201,11 +218,31 @@ mod tests {
     fn inverse_kinematics_inverts_forward_kinematics() {
         let p = params();
         for &torso in &[-0.2, 0.0, 0.15] {
-            for &(x, y, pitch) in &[(0.0, -0.8, 0.0), (0.05, -0.84, 0.0), (-0.12, -0.78, 0.1), (0.2, -0.7, -0.2), (0.0, -0.5, 0.0)] {
-                let q = leg_ik(&p, torso, FootPose { x_m: x, y_m: y, pitch_rad: pitch }).unwrap();
+            for &(x, y, pitch) in &[
+                (0.0, -0.8, 0.0),
+                (0.05, -0.84, 0.0),
+                (-0.12, -0.78, 0.1),
+                (0.2, -0.7, -0.2),
+                (0.0, -0.5, 0.0),
+            ] {
+                let q = leg_ik(
+                    &p,
+                    torso,
+                    FootPose {
+                        x_m: x,
+                        y_m: y,
+                        pitch_rad: pitch,
+                    },
+                )
+                .unwrap();
                 assert!(q[1] <= 0.0, "the knee bends backwards");
                 let f = leg_fk(&p, torso, q);
-                assert!((f.x_m - x).abs() < 1e-9 && (f.y_m - y).abs() < 1e-9 && (f.pitch_rad - pitch).abs() < 1e-9, "{f:?} vs ({x}, {y}, {pitch})");
+                assert!(
+                    (f.x_m - x).abs() < 1e-9
+                        && (f.y_m - y).abs() < 1e-9
+                        && (f.pitch_rad - pitch).abs() < 1e-9,
+                    "{f:?} vs ({x}, {y}, {pitch})"
+                );
             }
         }
     }
@@ -214,9 +251,27 @@ mod tests {
     fn full_extension_and_out_of_reach() {
         let p = params();
         let straight = -(p.leg_length_m() + p.foot.ankle_height_m);
-        let q = leg_ik(&p, 0.0, FootPose { x_m: 0.0, y_m: straight, pitch_rad: 0.0 }).unwrap();
+        let q = leg_ik(
+            &p,
+            0.0,
+            FootPose {
+                x_m: 0.0,
+                y_m: straight,
+                pitch_rad: 0.0,
+            },
+        )
+        .unwrap();
         assert!(q.iter().all(|a| a.abs() < 1e-6), "{q:?}");
-        assert!(leg_ik(&p, 0.0, FootPose { x_m: 0.0, y_m: straight - 0.01, pitch_rad: 0.0 }).is_err());
+        assert!(leg_ik(
+            &p,
+            0.0,
+            FootPose {
+                x_m: 0.0,
+                y_m: straight - 0.01,
+                pitch_rad: 0.0
+            }
+        )
+        .is_err());
     }
 
     #[test]
@@ -228,7 +283,11 @@ mod tests {
         angles[HAND] = hand;
         let s = Sensors::from_angles(&p, &angles);
         assert!(s.posture_rad.abs() < 1e-12);
-        assert!((s.body_height_m - p.standing_hip_height_m()).abs() < 2e-4, "{}", s.body_height_m);
+        assert!(
+            (s.body_height_m - p.standing_hip_height_m()).abs() < 2e-4,
+            "{}",
+            s.body_height_m
+        );
         for f in s.feet {
             assert!(f.x_m.abs() < 1e-12 && f.y_m.abs() < 2e-4);
         }

@@ -218,7 +218,13 @@ impl RobotParams {
         let c = check.at("torso");
         c.positive("length_m", self.torso.length_m, 3.0, "m")?;
         c.positive("mass_kg", self.torso.mass_kg, 500.0, "kg")?;
-        c.within("com_above_hip_m", self.torso.com_above_hip_m, 0.0, self.torso.length_m, "m (between hip and shoulder)")?;
+        c.within(
+            "com_above_hip_m",
+            self.torso.com_above_hip_m,
+            0.0,
+            self.torso.length_m,
+            "m (between hip and shoulder)",
+        )?;
         c.positive("depth_m", self.torso.depth_m, 2.0, "m")?;
         for (name, link) in [("thigh", &self.thigh), ("shank", &self.shank)] {
             let c = check.at(name);
@@ -227,13 +233,25 @@ impl RobotParams {
         }
         let c = check.at("foot");
         c.positive("length_m", self.foot.length_m, 1.0, "m")?;
-        c.within("heel_m", self.foot.heel_m, 0.0, self.foot.length_m, "m (within the foot)")?;
+        c.within(
+            "heel_m",
+            self.foot.heel_m,
+            0.0,
+            self.foot.length_m,
+            "m (within the foot)",
+        )?;
         c.positive("ankle_height_m", self.foot.ankle_height_m, 0.5, "m")?;
         c.positive("mass_kg", self.foot.mass_kg, 50.0, "kg")?;
         let c = check.at("arm");
         c.positive("length_m", self.arm.length_m, 3.0, "m")?;
         c.positive("mass_kg", self.arm.mass_kg, 50.0, "kg")?;
-        c.within("standing_angle_rad", self.arm.standing_angle_rad, 0.05, 1.5, "rad (hand in front of the shoulder)")?;
+        c.within(
+            "standing_angle_rad",
+            self.arm.standing_angle_rad,
+            0.05,
+            1.5,
+            "rad (hand in front of the shoulder)",
+        )?;
         let c = check.at("cart");
         c.positive("handle_height_m", self.cart.handle_height_m, 3.0, "m")?;
         c.positive("frame_mass_kg", self.cart.frame_mass_kg, 500.0, "kg")?;
@@ -241,10 +259,25 @@ impl RobotParams {
         c.positive("wheelbase_m", self.cart.wheelbase_m, 5.0, "m")?;
         c.positive("wheel_radius_m", self.cart.wheel_radius_m, 1.0, "m")?;
         c.positive("wheel_mass_kg", self.cart.wheel_mass_kg, 50.0, "kg")?;
-        c.within("handle_behind_rear_axle_m", self.cart.handle_behind_rear_axle_m, 0.0, 2.0, "m")?;
-        c.within("axle_friction_n_m_s_per_rad", self.cart.axle_friction_n_m_s_per_rad, 0.0, 100.0, "N m s/rad")?;
+        c.within(
+            "handle_behind_rear_axle_m",
+            self.cart.handle_behind_rear_axle_m,
+            0.0,
+            2.0,
+            "m",
+        )?;
+        c.within(
+            "axle_friction_n_m_s_per_rad",
+            self.cart.axle_friction_n_m_s_per_rad,
+            0.0,
+            100.0,
+            "N m s/rad",
+        )?;
         if self.cart.handle_height_m <= 2.0 * self.cart.wheel_radius_m {
-            return Err(c.error("handle_height_m", "must be above the wheels (more than twice wheel_radius_m)"));
+            return Err(c.error(
+                "handle_height_m",
+                "must be above the wheels (more than twice wheel_radius_m)",
+            ));
         }
         // The standing pose must be reachable: the arm must span from the shoulder down to the
         // handle, and the handle must be below the shoulder.
@@ -267,15 +300,33 @@ impl RobotParams {
         for kind in JointKind::ALL {
             self.validate_joint(&check.at(kind.name()), kind)?;
         }
-        check.count("encoder_counts_per_rev", self.encoder_counts_per_rev as u64, 16, 1 << 24)?;
+        check.count(
+            "encoder_counts_per_rev",
+            self.encoder_counts_per_rev as u64,
+            16,
+            1 << 24,
+        )?;
         check.positive("pid_period_s", self.pid_period_s, 0.1, "s")?;
         check.positive("control_period_s", self.control_period_s, 1.0, "s")?;
         if self.control_period_s < self.pid_period_s {
-            return Err(check.error("control_period_s", "must be at least pid_period_s (the PID loops run faster than learning)"));
+            return Err(check.error(
+                "control_period_s",
+                "must be at least pid_period_s (the PID loops run faster than learning)",
+            ));
         }
         let c = check.at("failure");
-        c.positive("max_abs_posture_rad", self.failure.max_abs_posture_rad, 1.5, "rad")?;
-        c.positive("min_body_height_m", self.failure.min_body_height_m, self.standing_hip_height_m(), "m (below the standing hip height)")?;
+        c.positive(
+            "max_abs_posture_rad",
+            self.failure.max_abs_posture_rad,
+            1.5,
+            "rad",
+        )?;
+        c.positive(
+            "min_body_height_m",
+            self.failure.min_body_height_m,
+            self.standing_hip_height_m(),
+            "m (below the standing hip height)",
+        )?;
         check.why(self, &self.why)
     }
 
@@ -291,18 +342,53 @@ impl RobotParams {
         }
         let m = c.at("motor");
         m.within("gear_ratio", j.motor.gear_ratio, 1.0, 1000.0, "")?;
-        m.positive("torque_constant_nm_per_a", j.motor.torque_constant_nm_per_a, 10.0, "N m/A")?;
+        m.positive(
+            "torque_constant_nm_per_a",
+            j.motor.torque_constant_nm_per_a,
+            10.0,
+            "N m/A",
+        )?;
         m.positive("resistance_ohm", j.motor.resistance_ohm, 1000.0, "ohm")?;
         m.positive("supply_voltage_v", j.motor.supply_voltage_v, 1000.0, "V")?;
-        m.within("viscous_friction_nm_s_per_rad", j.motor.viscous_friction_nm_s_per_rad, 0.0, 100.0, "N m s/rad")?;
-        m.within("coulomb_friction_nm", j.motor.coulomb_friction_nm, 0.0, 100.0, "N m")?;
-        m.within("rotor_inertia_kg_m2", j.motor.rotor_inertia_kg_m2, 0.0, 0.1, "kg m^2")?;
+        m.within(
+            "viscous_friction_nm_s_per_rad",
+            j.motor.viscous_friction_nm_s_per_rad,
+            0.0,
+            100.0,
+            "N m s/rad",
+        )?;
+        m.within(
+            "coulomb_friction_nm",
+            j.motor.coulomb_friction_nm,
+            0.0,
+            100.0,
+            "N m",
+        )?;
+        m.within(
+            "rotor_inertia_kg_m2",
+            j.motor.rotor_inertia_kg_m2,
+            0.0,
+            0.1,
+            "kg m^2",
+        )?;
         let p = c.at("pid");
         p.within("kp_v_per_rad", j.pid.kp_v_per_rad, 0.0, 1e5, "V/rad")?;
-        p.within("ki_v_per_rad_s", j.pid.ki_v_per_rad_s, 0.0, 1e6, "V/(rad s)")?;
+        p.within(
+            "ki_v_per_rad_s",
+            j.pid.ki_v_per_rad_s,
+            0.0,
+            1e6,
+            "V/(rad s)",
+        )?;
         p.within("kd_v_s_per_rad", j.pid.kd_v_s_per_rad, 0.0, 1e4, "V s/rad")?;
         p.within("integral_limit_v", j.pid.integral_limit_v, 0.0, 1000.0, "V")?;
-        p.within("derivative_filter_s", j.pid.derivative_filter_s, 0.0, 1.0, "s")?;
+        p.within(
+            "derivative_filter_s",
+            j.pid.derivative_filter_s,
+            0.0,
+            1.0,
+            "s",
+        )?;
         Ok(())
     }
 }
@@ -312,7 +398,8 @@ mod tests {
     use super::*;
 
     fn params() -> RobotParams {
-        let v: serde_json::Value = serde_json::from_str(include_str!("../../../scenarios/paper.json")).unwrap();
+        let v: serde_json::Value =
+            serde_json::from_str(include_str!("../../../scenarios/paper.json")).unwrap();
         serde_json::from_value(v["robot"].clone()).unwrap()
     }
 
@@ -321,7 +408,10 @@ mod tests {
         let p = params();
         p.validate(&Check::new("paper.json").at("robot")).unwrap();
         assert!(p.standing_hip_height_m() > p.failure.min_body_height_m + 0.2);
-        assert!(p.torso.mass_kg > 0.5 * p.robot_mass_kg(), "a heavy body and light legs (section 2)");
+        assert!(
+            p.torso.mass_kg > 0.5 * p.robot_mass_kg(),
+            "a heavy body and light legs (section 2)"
+        );
         assert_eq!(p.hip.motor.gear_ratio, 50.0);
         assert_eq!(p.knee.motor.gear_ratio, 27.0);
         assert_eq!(p.ankle.motor.gear_ratio, 17.0);
@@ -337,12 +427,25 @@ mod tests {
         assert!(e.problem.contains("(0, 500]"), "{e}");
         let mut p = params();
         p.knee.upper_limit_rad = 0.1;
-        assert_eq!(p.validate(&Check::new("s.json").at("robot")).unwrap_err().field, "robot.knee.upper_limit_rad");
+        assert_eq!(
+            p.validate(&Check::new("s.json").at("robot"))
+                .unwrap_err()
+                .field,
+            "robot.knee.upper_limit_rad"
+        );
         let mut p = params();
         p.why.insert("torso.colour".into(), "red".into());
-        assert_eq!(p.validate(&Check::new("s.json").at("robot")).unwrap_err().field, "robot.why.torso.colour");
+        assert_eq!(
+            p.validate(&Check::new("s.json").at("robot"))
+                .unwrap_err()
+                .field,
+            "robot.why.torso.colour"
+        );
         let mut p = params();
         p.arm.standing_angle_rad = 0.5;
-        assert!(p.validate(&Check::new("s.json").at("robot")).is_err(), "the arm must reach the handle");
+        assert!(
+            p.validate(&Check::new("s.json").at("robot")).is_err(),
+            "the arm must reach the handle"
+        );
     }
 }

@@ -73,17 +73,34 @@ pub struct SimParams {
 }
 
 impl SimParams {
-    pub fn validate(&self, check: &Check, control_period_s: f64, pid_period_s: f64) -> Result<(), ScenarioError> {
+    pub fn validate(
+        &self,
+        check: &Check,
+        control_period_s: f64,
+        pid_period_s: f64,
+    ) -> Result<(), ScenarioError> {
         check.positive("physics_dt_s", self.physics_dt_s, 0.01, "s")?;
         if pid_period_s + 1e-12 < self.physics_dt_s {
-            return Err(check.error("physics_dt_s", format!("= {}: must not exceed robot.pid_period_s = {pid_period_s}", self.physics_dt_s)));
+            return Err(check.error(
+                "physics_dt_s",
+                format!(
+                    "= {}: must not exceed robot.pid_period_s = {pid_period_s}",
+                    self.physics_dt_s
+                ),
+            ));
         }
-        for (name, period) in [("robot.pid_period_s", pid_period_s), ("robot.control_period_s", control_period_s)] {
+        for (name, period) in [
+            ("robot.pid_period_s", pid_period_s),
+            ("robot.control_period_s", control_period_s),
+        ] {
             let ratio = period / self.physics_dt_s;
             if (ratio - ratio.round()).abs() > 1e-6 {
                 return Err(check.error(
                     "physics_dt_s",
-                    format!("= {}: {name} = {period} must be a whole number of physics steps", self.physics_dt_s),
+                    format!(
+                        "= {}: {name} = {period} must be a whole number of physics steps",
+                        self.physics_dt_s
+                    ),
                 ));
             }
         }
@@ -91,17 +108,44 @@ impl SimParams {
         check.positive("gravity_m_s2", self.gravity_m_s2, 100.0, "m/s^2")?;
         check.positive("foot_friction", self.foot_friction, 10.0, "")?;
         check.positive("wheel_friction", self.wheel_friction, 10.0, "")?;
-        check.within("start_posture_jitter_rad", self.start_posture_jitter_rad, 0.0, 0.3, "rad")?;
+        check.within(
+            "start_posture_jitter_rad",
+            self.start_posture_jitter_rad,
+            0.0,
+            0.3,
+            "rad",
+        )?;
         let c = check.at("imperfections");
         let i = &self.imperfections;
-        c.within("encoder_noise_counts", i.encoder_noise_counts, 0.0, 100.0, "counts")?;
+        c.within(
+            "encoder_noise_counts",
+            i.encoder_noise_counts,
+            0.0,
+            100.0,
+            "counts",
+        )?;
         c.within("command_latency_s", i.command_latency_s, 0.0, 0.5, "s")?;
         c.within("backlash_rad", i.backlash_rad, 0.0, 0.2, "rad")?;
-        c.within("left_leg_length_scale", i.left_leg_length_scale, 0.8, 1.2, "")?;
+        c.within(
+            "left_leg_length_scale",
+            i.left_leg_length_scale,
+            0.8,
+            1.2,
+            "",
+        )?;
         c.within("left_leg_mass_scale", i.left_leg_mass_scale, 0.5, 2.0, "")?;
-        c.within("handle_stiffness_n_per_m", i.handle_stiffness_n_per_m, 0.0, 1e7, "N/m")?;
+        c.within(
+            "handle_stiffness_n_per_m",
+            i.handle_stiffness_n_per_m,
+            0.0,
+            1e7,
+            "N/m",
+        )?;
         if i.handle_stiffness_n_per_m > 0.0 && i.handle_stiffness_n_per_m < 100.0 {
-            return Err(c.error("handle_stiffness_n_per_m", "is below 100 N/m: the cart would fold; use 0 for rigid bars"));
+            return Err(c.error(
+                "handle_stiffness_n_per_m",
+                "is below 100 N/m: the cart would fold; use 0 for rigid bars",
+            ));
         }
         check.why(self, &self.why)
     }

@@ -102,20 +102,39 @@ impl Check {
     }
 
     /// `value` must be finite and in the half-open range (0, max].
-    pub fn positive(&self, name: &str, value: f64, max: f64, unit: &str) -> Result<(), ScenarioError> {
+    pub fn positive(
+        &self,
+        name: &str,
+        value: f64,
+        max: f64,
+        unit: &str,
+    ) -> Result<(), ScenarioError> {
         if value.is_finite() && value > 0.0 && value <= max {
             Ok(())
         } else {
-            Err(self.error(name, format!("= {value}: allowed range is (0, {max}] {unit}")))
+            Err(self.error(
+                name,
+                format!("= {value}: allowed range is (0, {max}] {unit}"),
+            ))
         }
     }
 
     /// `value` must be finite and in the closed range [lo, hi].
-    pub fn within(&self, name: &str, value: f64, lo: f64, hi: f64, unit: &str) -> Result<(), ScenarioError> {
+    pub fn within(
+        &self,
+        name: &str,
+        value: f64,
+        lo: f64,
+        hi: f64,
+        unit: &str,
+    ) -> Result<(), ScenarioError> {
         if value.is_finite() && value >= lo && value <= hi {
             Ok(())
         } else {
-            Err(self.error(name, format!("= {value}: allowed range is [{lo}, {hi}] {unit}")))
+            Err(self.error(
+                name,
+                format!("= {value}: allowed range is [{lo}, {hi}] {unit}"),
+            ))
         }
     }
 
@@ -130,12 +149,18 @@ impl Check {
 
     /// Check that every key of a section's `why` map names one of the section's fields
     /// (a dotted path into it), so reasons cannot drift away from the values they explain.
-    pub fn why<T: Serialize>(&self, section: &T, why: &BTreeMap<String, String>) -> Result<(), ScenarioError> {
+    pub fn why<T: Serialize>(
+        &self,
+        section: &T,
+        why: &BTreeMap<String, String>,
+    ) -> Result<(), ScenarioError> {
         let value = serde_json::to_value(section).map_err(|e| self.error("why", e.to_string()))?;
         let mut paths = Vec::new();
         collect_paths(&value, String::new(), &mut paths);
         for key in why.keys() {
-            let known = paths.iter().any(|p| p == key || p.starts_with(&format!("{key}.")));
+            let known = paths
+                .iter()
+                .any(|p| p == key || p.starts_with(&format!("{key}.")));
             if !known {
                 return Err(self.error(
                     &format!("why.{key}"),
@@ -153,7 +178,11 @@ fn collect_paths(value: &serde_json::Value, prefix: String, out: &mut Vec<String
             if k == "why" {
                 continue;
             }
-            let path = if prefix.is_empty() { k.clone() } else { format!("{prefix}.{k}") };
+            let path = if prefix.is_empty() {
+                k.clone()
+            } else {
+                format!("{prefix}.{k}")
+            };
             collect_paths(v, path.clone(), out);
             out.push(path);
         }
@@ -181,7 +210,8 @@ mod tests {
 
     #[test]
     fn unknown_field_is_named_with_its_path() {
-        let err = parse_json::<Outer>("s.json", r#"{"torso": {"mass_kg": 1, "colour": 2}}"#).unwrap_err();
+        let err =
+            parse_json::<Outer>("s.json", r#"{"torso": {"mass_kg": 1, "colour": 2}}"#).unwrap_err();
         assert_eq!(err.file, "s.json");
         assert_eq!(err.field, "torso.colour");
         assert!(err.to_string().contains("unknown field"), "{err}");
@@ -197,7 +227,10 @@ mod tests {
     fn ranges_name_the_bounds() {
         let c = Check::new("s.json").at("robot");
         let e = c.positive("mass_kg", -1.0, 100.0, "kg").unwrap_err();
-        assert_eq!(e.to_string(), "s.json: field `robot.mass_kg` = -1: allowed range is (0, 100] kg");
+        assert_eq!(
+            e.to_string(),
+            "s.json: field `robot.mass_kg` = -1: allowed range is (0, 100] kg"
+        );
         assert!(c.positive("mass_kg", f64::NAN, 100.0, "kg").is_err());
         assert!(c.within("x", 0.0, 0.0, 1.0, "m").is_ok());
         assert!(c.within("x", 1.5, 0.0, 1.0, "m").is_err());
@@ -207,10 +240,16 @@ mod tests {
     fn why_keys_must_name_fields() {
         let mut why = BTreeMap::new();
         why.insert("torso.mass_kg".to_string(), "heavy body".to_string());
-        let o = Outer { torso: Inner { mass_kg: 1.0 }, why: why.clone() };
+        let o = Outer {
+            torso: Inner { mass_kg: 1.0 },
+            why: why.clone(),
+        };
         Check::new("s.json").why(&o, &o.why).unwrap();
         why.insert("torso.height".to_string(), "oops".to_string());
-        let o = Outer { torso: Inner { mass_kg: 1.0 }, why };
+        let o = Outer {
+            torso: Inner { mass_kg: 1.0 },
+            why,
+        };
         assert!(Check::new("s.json").why(&o, &o.why).is_err());
     }
 }

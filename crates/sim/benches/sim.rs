@@ -38,13 +38,18 @@ const STEPS: u64 = 1000;
 
 fn paper() -> (RobotParams, SimParams) {
     let path = concat!(env!("CARGO_MANIFEST_DIR"), "/../../scenarios/paper.json");
-    let v: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(path).expect("paper.json")).expect("JSON");
+    let v: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(path).expect("paper.json")).expect("JSON");
     let robot: RobotParams = serde_json::from_value(v["robot"].clone()).expect("robot section");
     let sim: SimParams = serde_json::from_value(v["sim"].clone()).expect("sim section");
     let check = Check::new("paper.json");
     robot.validate(&check.at("robot")).expect("valid robot");
-    sim.validate(&check.at("sim"), robot.control_period_s, robot.pid_period_s).expect("valid sim");
-    assert_eq!(sim.physics_dt_s, 0.001, "the figures are for a 1 ms physics step");
+    sim.validate(&check.at("sim"), robot.control_period_s, robot.pid_period_s)
+        .expect("valid sim");
+    assert_eq!(
+        sim.physics_dt_s, 0.001,
+        "the figures are for a 1 ms physics step"
+    );
     (robot, sim)
 }
 
@@ -79,20 +84,26 @@ fn statue(robot: &RobotParams, sim: &SimParams) -> (PhysicsWorld, Model) {
 
 fn assert_standing(world: &PhysicsWorld, model: &Model) {
     let torso = &world.bodies[model.torso];
-    assert!(torso.translation().y > 0.85 && torso.rotation().angle().abs() < 0.05, "the statue fell");
+    assert!(
+        torso.translation().y > 0.85 && torso.rotation().angle().abs() < 0.05,
+        "the statue fell"
+    );
 }
 
 fn bench(c: &mut Criterion) {
     let (robot, sim) = paper();
     let mut g = c.benchmark_group("sim_1000_steps");
     g.throughput(Throughput::Elements(STEPS));
-    g.sample_size(20).warm_up_time(Duration::from_secs(2)).measurement_time(Duration::from_secs(8));
+    g.sample_size(20)
+        .warm_up_time(Duration::from_secs(2))
+        .measurement_time(Duration::from_secs(8));
 
     g.bench_function("full/robot_step", |b| {
         b.iter_batched(
             settled,
             |(mut s, standing)| {
-                let periods = STEPS / (s.control_period_s() / s.sim_params().physics_dt_s).round() as u64;
+                let periods =
+                    STEPS / (s.control_period_s() / s.sim_params().physics_dt_s).round() as u64;
                 for _ in 0..periods {
                     black_box(s.step(&controllers::stand(&standing)).unwrap());
                 }
@@ -130,7 +141,15 @@ fn bench(c: &mut Criterion) {
         b.iter_batched(
             || statue(&robot, &sim),
             |(mut world, model)| {
-                let powered = [model.torso, model.legs[0].thigh, model.legs[0].shank, model.legs[0].foot, model.legs[1].thigh, model.legs[1].shank, model.legs[1].foot];
+                let powered = [
+                    model.torso,
+                    model.legs[0].thigh,
+                    model.legs[0].shank,
+                    model.legs[0].foot,
+                    model.legs[1].thigh,
+                    model.legs[1].shank,
+                    model.legs[1].foot,
+                ];
                 for k in 0..STEPS {
                     // What the simulator does to rapier every step, with torques of no
                     // consequence (alternating signs of 1 mN m, so they are never zero).
@@ -165,10 +184,16 @@ fn bench(c: &mut Criterion) {
     // Its set-up settles twenty simulators per timed iteration, so fewer, shorter samples.
     let mut g = c.benchmark_group("sim_1000_steps");
     g.throughput(Throughput::Elements(STEPS));
-    g.sample_size(10).warm_up_time(Duration::from_secs(1)).measurement_time(Duration::from_secs(3));
+    g.sample_size(10)
+        .warm_up_time(Duration::from_secs(1))
+        .measurement_time(Duration::from_secs(3));
     g.bench_function("bare/same_world_50_steps_x20", |b| {
         b.iter_batched(
-            || (0..20).map(|_| settled().0.into_world()).collect::<Vec<_>>(),
+            || {
+                (0..20)
+                    .map(|_| settled().0.into_world())
+                    .collect::<Vec<_>>()
+            },
             |mut worlds| {
                 for (world, _) in &mut worlds {
                     for _ in 0..STEPS / 20 {

@@ -25,10 +25,13 @@ fn main() {
     let case = args.next().expect(usage);
     let steps: usize = args.next().and_then(|s| s.parse().ok()).expect(usage);
     let path = concat!(env!("CARGO_MANIFEST_DIR"), "/../../scenarios/paper.json");
-    let v: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(path).expect("paper.json")).expect("JSON");
+    let v: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(path).expect("paper.json")).expect("JSON");
     let robot: RobotParams = serde_json::from_value(v["robot"].clone()).expect("robot section");
     let sim: SimParams = serde_json::from_value(v["sim"].clone()).expect("sim section");
-    robot.validate(&Check::new("paper.json").at("robot")).expect("valid robot");
+    robot
+        .validate(&Check::new("paper.json").at("robot"))
+        .expect("valid robot");
     match case.as_str() {
         "full" => {
             let mut s = Simulator::new(robot, sim, 1).unwrap();
@@ -54,7 +57,15 @@ fn main() {
             for _ in 0..1000 {
                 world.step();
             }
-            let powered = [m.torso, m.legs[0].thigh, m.legs[0].shank, m.legs[0].foot, m.legs[1].thigh, m.legs[1].shank, m.legs[1].foot];
+            let powered = [
+                m.torso,
+                m.legs[0].thigh,
+                m.legs[0].shank,
+                m.legs[0].foot,
+                m.legs[1].thigh,
+                m.legs[1].shank,
+                m.legs[1].foot,
+            ];
             for k in 0..steps {
                 if case == "statue_writes" {
                     let tiny = if k % 2 == 0 { 1e-3 } else { -1e-3 };

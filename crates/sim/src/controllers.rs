@@ -70,6 +70,9 @@ mod tests {
             }
             assert_eq!(t[0..3], t[3..6], "both legs get the same targets");
         }
-        assert!((deepest + SWAY_KNEE_BEND_RAD).abs() < 1e-3, "the squat reaches its depth: {deepest}");
+        assert!(
+            (deepest + SWAY_KNEE_BEND_RAD).abs() < 1e-3,
+            "the squat reaches its depth: {deepest}"
+        );
     }
 }

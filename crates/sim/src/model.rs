@@ -70,17 +70,38 @@ fn v(x: f64, y: f64) -> Vector {
     Vector::new(x as f32, y as f32)
 }
 
-fn body(world: &mut PhysicsWorld, x: f64, y: f64, angle: f64, com: (f64, f64), mass: f64, inertia: f64) -> RigidBodyHandle {
+fn body(
+    world: &mut PhysicsWorld,
+    x: f64,
+    y: f64,
+    angle: f64,
+    com: (f64, f64),
+    mass: f64,
+    inertia: f64,
+) -> RigidBodyHandle {
     let rb = RigidBodyBuilder::dynamic()
         .translation(v(x, y))
         .rotation(angle as f32)
         .can_sleep(false)
-        .additional_mass_properties(MassProperties::new(v(com.0, com.1), mass as f32, inertia as f32));
+        .additional_mass_properties(MassProperties::new(
+            v(com.0, com.1),
+            mass as f32,
+            inertia as f32,
+        ));
     world.insert_body(rb)
 }
 
-fn revolute(world: &mut PhysicsWorld, parent: RigidBodyHandle, child: RigidBodyHandle, anchor_in_parent: (f64, f64), limits: Option<[f64; 2]>) -> ImpulseJointHandle {
-    let mut j = RevoluteJointBuilder::new().local_anchor1(v(anchor_in_parent.0, anchor_in_parent.1)).local_anchor2(v(0.0, 0.0)).contacts_enabled(false);
+fn revolute(
+    world: &mut PhysicsWorld,
+    parent: RigidBodyHandle,
+    child: RigidBodyHandle,
+    anchor_in_parent: (f64, f64),
+    limits: Option<[f64; 2]>,
+) -> ImpulseJointHandle {
+    let mut j = RevoluteJointBuilder::new()
+        .local_anchor1(v(anchor_in_parent.0, anchor_in_parent.1))
+        .local_anchor2(v(0.0, 0.0))
+        .contacts_enabled(false);
     if let Some([lo, hi]) = limits {
         j = j.limits([lo as f32, hi as f32]);
     }
@@ -91,9 +112,16 @@ fn revolute(world: &mut PhysicsWorld, parent: RigidBodyHandle, child: RigidBodyH
 fn leg_geometry(robot: &RobotParams, sim: &SimParams, leg: Leg) -> (f64, f64, f64) {
     let (length_scale, mass_scale) = match leg {
         Leg::Right => (1.0, 1.0),
-        Leg::Left => (sim.imperfections.left_leg_length_scale, sim.imperfections.left_leg_mass_scale),
+        Leg::Left => (
+            sim.imperfections.left_leg_length_scale,
+            sim.imperfections.left_leg_mass_scale,
+        ),
     };
-    (robot.thigh.length_m * length_scale, robot.shank.length_m * length_scale, mass_scale)
+    (
+        robot.thigh.length_m * length_scale,
+        robot.shank.length_m * length_scale,
+        mass_scale,
+    )
 }
 
 /// Build the world with the robot standing, feet flat, the hands on the handle.
@@ -108,14 +136,23 @@ pub fn build(robot: &RobotParams, sim: &SimParams, pose: StandingPose) -> (Physi
     // about 3 % of rapier's step (callgrind, results/BENCHMARKS.md).
     world.integration_parameters.max_ccd_substeps = 0;
 
-    let ground_group = InteractionGroups::new(Group::GROUP_1, Group::GROUP_2 | Group::GROUP_3, InteractionTestMode::And);
-    let foot_group = InteractionGroups::new(Group::GROUP_2, Group::GROUP_1, InteractionTestMode::And);
-    let wheel_group = InteractionGroups::new(Group::GROUP_3, Group::GROUP_1, InteractionTestMode::And);
+    let ground_group = InteractionGroups::new(
+        Group::GROUP_1,
+        Group::GROUP_2 | Group::GROUP_3,
+        InteractionTestMode::And,
+    );
+    let foot_group =
+        InteractionGroups::new(Group::GROUP_2, Group::GROUP_1, InteractionTestMode::And);
+    let wheel_group =
+        InteractionGroups::new(Group::GROUP_3, Group::GROUP_1, InteractionTestMode::And);
 
     // Ground: a long fixed slab whose top is y = 0.
     let ground = world.insert_body(RigidBodyBuilder::fixed().translation(v(0.0, -0.5)));
     let ground_collider = world.insert_collider(
-        ColliderBuilder::cuboid(1000.0, 0.5).friction(1.0).collision_groups(ground_group).friction_combine_rule(CoefficientCombineRule::Multiply),
+        ColliderBuilder::cuboid(1000.0, 0.5)
+            .friction(1.0)
+            .collision_groups(ground_group)
+            .friction_combine_rule(CoefficientCombineRule::Multiply),
         Some(ground),
     );
 
@@ -125,7 +162,15 @@ pub fn build(robot: &RobotParams, sim: &SimParams, pose: StandingPose) -> (Physi
     let hip_y = robot.foot.ankle_height_m + r_thigh + r_shank + START_GAP_M;
     let t = &robot.torso;
     let torso_inertia = t.mass_kg * (t.length_m.powi(2) + t.depth_m.powi(2)) / 12.0;
-    let torso = body(&mut world, 0.0, hip_y, pose.torso_rad, (0.0, t.com_above_hip_m), t.mass_kg, torso_inertia);
+    let torso = body(
+        &mut world,
+        0.0,
+        hip_y,
+        pose.torso_rad,
+        (0.0, t.com_above_hip_m),
+        t.mass_kg,
+        torso_inertia,
+    );
 
     let mut legs = Vec::new();
     let mut joint_bodies = [(torso, torso); LEG_JOINTS];
@@ -136,9 +181,25 @@ pub fn build(robot: &RobotParams, sim: &SimParams, pose: StandingPose) -> (Physi
         let m_thigh = robot.thigh.mass_kg * mass_scale;
         let m_shank = robot.shank.mass_kg * mass_scale;
         let m_foot = robot.foot.mass_kg * mass_scale;
-        let thigh = body(&mut world, 0.0, hip_y, 0.0, (0.0, -thigh_len / 2.0), m_thigh, m_thigh * thigh_len.powi(2) / 12.0);
+        let thigh = body(
+            &mut world,
+            0.0,
+            hip_y,
+            0.0,
+            (0.0, -thigh_len / 2.0),
+            m_thigh,
+            m_thigh * thigh_len.powi(2) / 12.0,
+        );
         let knee_y = hip_y - thigh_len;
-        let shank = body(&mut world, 0.0, knee_y, 0.0, (0.0, -shank_len / 2.0), m_shank, m_shank * shank_len.powi(2) / 12.0);
+        let shank = body(
+            &mut world,
+            0.0,
+            knee_y,
+            0.0,
+            (0.0, -shank_len / 2.0),
+            m_shank,
+            m_shank * shank_len.powi(2) / 12.0,
+        );
         let ankle_y = knee_y - shank_len;
         let f = &robot.foot;
         let centre = (f.length_m / 2.0 - f.heel_m, -f.ankle_height_m * 0.6);
@@ -146,21 +207,46 @@ pub fn build(robot: &RobotParams, sim: &SimParams, pose: StandingPose) -> (Physi
         let foot = body(&mut world, 0.0, ankle_y, 0.0, centre, m_foot, foot_inertia);
         let foot_collider = world.insert_collider(
             ColliderBuilder::cuboid((f.length_m / 2.0) as f32, (FOOT_THICKNESS_M / 2.0) as f32)
-                .translation(v(f.length_m / 2.0 - f.heel_m, -f.ankle_height_m + FOOT_THICKNESS_M / 2.0))
+                .translation(v(
+                    f.length_m / 2.0 - f.heel_m,
+                    -f.ankle_height_m + FOOT_THICKNESS_M / 2.0,
+                ))
                 .density(0.0)
                 .friction(sim.foot_friction as f32)
                 .restitution(0.0)
                 .collision_groups(foot_group),
             Some(foot),
         );
-        let lim = |k: JointKind| Some([robot.joint(k).lower_limit_rad, robot.joint(k).upper_limit_rad]);
+        let lim = |k: JointKind| {
+            Some([
+                robot.joint(k).lower_limit_rad,
+                robot.joint(k).upper_limit_rad,
+            ])
+        };
         revolute(&mut world, torso, thigh, (0.0, 0.0), lim(JointKind::Hip));
-        revolute(&mut world, thigh, shank, (0.0, -thigh_len), lim(JointKind::Knee));
-        revolute(&mut world, shank, foot, (0.0, -shank_len), lim(JointKind::Ankle));
+        revolute(
+            &mut world,
+            thigh,
+            shank,
+            (0.0, -thigh_len),
+            lim(JointKind::Knee),
+        );
+        revolute(
+            &mut world,
+            shank,
+            foot,
+            (0.0, -shank_len),
+            lim(JointKind::Ankle),
+        );
         joint_bodies[joint_index(leg, JointKind::Hip)] = (torso, thigh);
         joint_bodies[joint_index(leg, JointKind::Knee)] = (thigh, shank);
         joint_bodies[joint_index(leg, JointKind::Ankle)] = (shank, foot);
-        legs.push(LegBodies { thigh, shank, foot, foot_collider });
+        legs.push(LegBodies {
+            thigh,
+            shank,
+            foot,
+            foot_collider,
+        });
     }
 
     // Arm: from the shoulder at the torso's top, down and forward to the handle at its
@@ -173,7 +259,15 @@ pub fn build(robot: &RobotParams, sim: &SimParams, pose: StandingPose) -> (Physi
     let arm_angle = ((shoulder_y - handle_y) / arm_len).clamp(-1.0, 1.0).acos();
     let handle_x = shoulder_x + arm_len * arm_angle.sin();
     let m_arm = robot.arm.mass_kg;
-    let arm = body(&mut world, shoulder_x, shoulder_y, arm_angle, (0.0, -arm_len / 2.0), m_arm, m_arm * arm_len.powi(2) / 12.0);
+    let arm = body(
+        &mut world,
+        shoulder_x,
+        shoulder_y,
+        arm_angle,
+        (0.0, -arm_len / 2.0),
+        m_arm,
+        m_arm * arm_len.powi(2) / 12.0,
+    );
     revolute(&mut world, torso, arm, (0.0, t.length_m), None);
 
     // Cart frame, its origin on the handle axis: handle, bars down to the axles, the corner
@@ -189,10 +283,19 @@ pub fn build(robot: &RobotParams, sim: &SimParams, pose: StandingPose) -> (Physi
     );
     let d2 = |p: (f64, f64)| (p.0 - com.0).powi(2) + (p.1 - com.1).powi(2);
     let frame_size2 = c.wheelbase_m.powi(2) + axle_y.powi(2);
-    let inertia = c.frame_mass_kg * (frame_size2 / 12.0 + d2(frame_com)) + c.corner_mass_kg * (d2((rear, axle_y)) + d2((front, axle_y)));
+    let inertia = c.frame_mass_kg * (frame_size2 / 12.0 + d2(frame_com))
+        + c.corner_mass_kg * (d2((rear, axle_y)) + d2((front, axle_y)));
     let cart = body(&mut world, handle_x, handle_y, 0.0, com, mass, inertia);
     let handle = if sim.imperfections.handle_stiffness_n_per_m > 0.0 {
-        let handle = body(&mut world, handle_x, handle_y, 0.0, (0.0, 0.0), HANDLE_MASS_KG, 1e-4);
+        let handle = body(
+            &mut world,
+            handle_x,
+            handle_y,
+            0.0,
+            (0.0, 0.0),
+            HANDLE_MASS_KG,
+            1e-4,
+        );
         let k = sim.imperfections.handle_stiffness_n_per_m as f32;
         // Critically damped for the handle's own mass riding on the spring, plus the arm's.
         let damping = 2.0 * (k * (HANDLE_MASS_KG + m_arm) as f32).sqrt();
@@ -215,9 +318,21 @@ pub fn build(robot: &RobotParams, sim: &SimParams, pose: StandingPose) -> (Physi
     for (i, axle_x) in [rear, front].into_iter().enumerate() {
         let m = c.wheel_mass_kg;
         let r = c.wheel_radius_m;
-        let wheel = body(&mut world, handle_x + axle_x, c.wheel_radius_m, 0.0, (0.0, 0.0), m, 0.5 * m * r * r);
+        let wheel = body(
+            &mut world,
+            handle_x + axle_x,
+            c.wheel_radius_m,
+            0.0,
+            (0.0, 0.0),
+            m,
+            0.5 * m * r * r,
+        );
         world.insert_collider(
-            ColliderBuilder::ball(r as f32).density(0.0).friction(sim.wheel_friction as f32).restitution(0.0).collision_groups(wheel_group),
+            ColliderBuilder::ball(r as f32)
+                .density(0.0)
+                .friction(sim.wheel_friction as f32)
+                .restitution(0.0)
+                .collision_groups(wheel_group),
             Some(wheel),
         );
         // The axle's viscous rolling resistance as a rapier velocity motor with target speed
@@ -226,9 +341,14 @@ pub fn build(robot: &RobotParams, sim: &SimParams, pose: StandingPose) -> (Physi
         // the physics step needs no code (and no per-step body writes) for it. Only when
         // there is friction: a zero damping is not "no motor" to rapier but a rigid
         // velocity lock (its softness is 1/damping, taken as zero), which stops the wheels.
-        let mut axle = RevoluteJointBuilder::new().local_anchor1(v(axle_x, axle_y)).local_anchor2(v(0.0, 0.0)).contacts_enabled(false);
+        let mut axle = RevoluteJointBuilder::new()
+            .local_anchor1(v(axle_x, axle_y))
+            .local_anchor2(v(0.0, 0.0))
+            .contacts_enabled(false);
         if c.axle_friction_n_m_s_per_rad > 0.0 {
-            axle = axle.motor_model(MotorModel::ForceBased).motor_velocity(0.0, c.axle_friction_n_m_s_per_rad as f32);
+            axle = axle
+                .motor_model(MotorModel::ForceBased)
+                .motor_velocity(0.0, c.axle_friction_n_m_s_per_rad as f32);
         }
         world.insert_impulse_joint(cart, wheel, axle);
         wheels[i] = wheel;

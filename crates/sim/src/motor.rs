@@ -33,11 +33,20 @@ pub struct MotorOutput {
 
 /// The motor's response to a winding voltage (clamped to the supply) at a joint speed.
 /// `torque_on = false` opens the winding: no current, only friction.
-pub fn motor_output(m: &MotorParams, voltage_v: f64, joint_speed_rad_s: f64, torque_on: bool) -> MotorOutput {
+pub fn motor_output(
+    m: &MotorParams,
+    voltage_v: f64,
+    joint_speed_rad_s: f64,
+    torque_on: bool,
+) -> MotorOutput {
     let friction = m.viscous_friction_nm_s_per_rad * joint_speed_rad_s
         + m.coulomb_friction_nm * (joint_speed_rad_s / COULOMB_SMOOTHING_RAD_S).tanh();
     if !torque_on {
-        return MotorOutput { joint_torque_nm: -friction, current_a: 0.0, power_w: 0.0 };
+        return MotorOutput {
+            joint_torque_nm: -friction,
+            current_a: 0.0,
+            power_w: 0.0,
+        };
     }
     let u = voltage_v.clamp(-m.supply_voltage_v, m.supply_voltage_v);
     let motor_speed = m.gear_ratio * joint_speed_rad_s;
@@ -82,7 +91,12 @@ pub struct Pid {
 
 impl Pid {
     pub fn new(gains: PidGains) -> Self {
-        Pid { gains, integral_v: 0.0, previous_rad: None, rate_rad_s: 0.0 }
+        Pid {
+            gains,
+            integral_v: 0.0,
+            previous_rad: None,
+            rate_rad_s: 0.0,
+        }
     }
 
     /// Forget the integral and the derivative history (a new episode).
@@ -96,7 +110,8 @@ impl Pid {
     pub fn update(&mut self, target_rad: f64, measured_rad: f64, dt_s: f64) -> f64 {
         let error = target_rad - measured_rad;
         let g = &self.gains;
-        self.integral_v = (self.integral_v + g.ki_v_per_rad_s * error * dt_s).clamp(-g.integral_limit_v, g.integral_limit_v);
+        self.integral_v = (self.integral_v + g.ki_v_per_rad_s * error * dt_s)
+            .clamp(-g.integral_limit_v, g.integral_limit_v);
         if let Some(previous) = self.previous_rad {
             let raw = (measured_rad - previous) / dt_s;
             let blend = dt_s / (g.derivative_filter_s + dt_s);
@@ -129,7 +144,11 @@ mod tests {
         let out = motor_output(&m, 24.0, 0.0, true);
         let expected = 50.0 * 0.0302 * 24.0 / 0.299;
         // At zero speed the regularised dry friction is zero, so nothing is subtracted.
-        assert!((out.joint_torque_nm - expected).abs() < 1e-9, "{} vs {expected}", out.joint_torque_nm);
+        assert!(
+            (out.joint_torque_nm - expected).abs() < 1e-9,
+            "{} vs {expected}",
+            out.joint_torque_nm
+        );
         assert!((stall_torque_nm(&m) - expected).abs() < 1e-12);
         // Just off zero speed, the torque is the stall value less friction.
         let w = 1e-6;
@@ -178,7 +197,13 @@ mod tests {
 
     #[test]
     fn pid_proportional_integral_and_filtered_derivative() {
-        let gains = PidGains { kp_v_per_rad: 100.0, ki_v_per_rad_s: 50.0, kd_v_s_per_rad: 2.0, integral_limit_v: 1.0, derivative_filter_s: 0.0 };
+        let gains = PidGains {
+            kp_v_per_rad: 100.0,
+            ki_v_per_rad_s: 50.0,
+            kd_v_s_per_rad: 2.0,
+            integral_limit_v: 1.0,
+            derivative_filter_s: 0.0,
+        };
         let mut pid = Pid::new(gains);
         let u0 = pid.update(0.1, 0.0, 0.001);
         assert!((u0 - (10.0 + 50.0 * 0.1 * 0.001)).abs() < 1e-12);

@@ -19,7 +19,10 @@ use crate::motor::{motor_output, Pid};
 use biped_robot::kinematics::{angle_from_count, count_from_angle, FootPose};
 use biped_robot::params::{MotorParams, RobotParams};
 use biped_robot::sim_params::SimParams;
-use biped_robot::{joint_at, JointTargets, Readings, Reset, Robot, RobotError, Status, ENCODERS, HAND, LEG_JOINTS, SHOULDER};
+use biped_robot::{
+    joint_at, JointTargets, Readings, Reset, Robot, RobotError, Status, ENCODERS, HAND, LEG_JOINTS,
+    SHOULDER,
+};
 use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use rand_distr::{Distribution, Normal};
@@ -103,12 +106,23 @@ impl LegChain {
     fn of(model: &Model) -> Self {
         let [r, l] = model.legs;
         let chain = LegChain {
-            bodies: [model.torso, r.thigh, r.shank, r.foot, l.thigh, l.shank, l.foot],
+            bodies: [
+                model.torso,
+                r.thigh,
+                r.shank,
+                r.foot,
+                l.thigh,
+                l.shank,
+                l.foot,
+            ],
             cart: model.cart,
             handle: (model.handle != model.cart).then_some(model.handle),
             wheels: model.wheels,
         };
-        debug_assert!(CHAIN_JOINTS.iter().zip(model.joint_bodies).all(|(&(p, c), (hp, hc))| chain.bodies[p] == hp && chain.bodies[c] == hc));
+        debug_assert!(CHAIN_JOINTS
+            .iter()
+            .zip(model.joint_bodies)
+            .all(|(&(p, c), (hp, hc))| chain.bodies[p] == hp && chain.bodies[c] == hc));
         chain
     }
 }
@@ -159,7 +173,10 @@ impl Simulator {
         let steps_per_control = ratio(robot.control_period_s, sim.physics_dt_s);
         let latency_steps = (sim.imperfections.command_latency_s / sim.physics_dt_s).round() as u64;
         let noise = if sim.imperfections.encoder_noise_counts > 0.0 {
-            Some(Normal::new(0.0, sim.imperfections.encoder_noise_counts).map_err(|e| SimError::Params(e.to_string()))?)
+            Some(
+                Normal::new(0.0, sim.imperfections.encoder_noise_counts)
+                    .map_err(|e| SimError::Params(e.to_string()))?,
+            )
         } else {
             None
         };
@@ -255,7 +272,9 @@ impl Simulator {
     /// The bodies on the cart's side of the hand joint: handle (if sprung), frame, wheels.
     fn cart_side_bodies(&self) -> impl Iterator<Item = RigidBodyHandle> {
         let c = self.chain;
-        c.handle.into_iter().chain([c.cart, c.wheels[0], c.wheels[1]])
+        c.handle
+            .into_iter()
+            .chain([c.cart, c.wheels[0], c.wheels[1]])
     }
 
     /// Linear momentum of the cart side, world x and y.
@@ -290,7 +309,8 @@ impl Simulator {
             let pid_dt = self.pid_every as f64 * dt;
             for (i, &(p, c)) in CHAIN_JOINTS.iter().enumerate() {
                 // The PID reads the joint-axle encoder, quantised like every reading.
-                let measured = angle_from_count(count_from_angle(wrap(angle[c] - angle[p]), cpr), cpr);
+                let measured =
+                    angle_from_count(count_from_angle(wrap(angle[c] - angle[p]), cpr), cpr);
                 self.voltages_v[i] = self.pids[i].update(self.targets_rad[i], measured, pid_dt);
             }
         }
@@ -305,17 +325,23 @@ impl Simulator {
             let mut torque_nm = out.joint_torque_nm;
             if backlash_rad > 0.0 {
                 // The motor's own drive, friction aside: it alone crosses the gap.
-                let friction = out.joint_torque_nm - motor.gear_ratio * motor.torque_constant_nm_per_a * out.current_a;
+                let friction = out.joint_torque_nm
+                    - motor.gear_ratio * motor.torque_constant_nm_per_a * out.current_a;
                 let drive = out.joint_torque_nm - friction;
                 let b = &mut self.backlash[i];
                 let sign = drive.signum();
                 if drive.abs() > 1e-9 && sign != b.engaged_sign {
-                    b.gap_left_rad = if b.engaged_sign == 0.0 { backlash_rad / 2.0 } else { backlash_rad };
+                    b.gap_left_rad = if b.engaged_sign == 0.0 {
+                        backlash_rad / 2.0
+                    } else {
+                        backlash_rad
+                    };
                     b.engaged_sign = sign;
                     b.rotor_speed_rad_s = 0.0;
                 }
                 if b.gap_left_rad > 0.0 {
-                    let reflected = (motor.rotor_inertia_kg_m2 * motor.gear_ratio.powi(2)).max(1e-9);
+                    let reflected =
+                        (motor.rotor_inertia_kg_m2 * motor.gear_ratio.powi(2)).max(1e-9);
                     b.rotor_speed_rad_s += drive / reflected * dt;
                     b.gap_left_rad -= b.rotor_speed_rad_s.abs() * dt;
                     torque_nm = friction;
@@ -337,8 +363,14 @@ impl Simulator {
         self.physics_steps += 1;
         if self.diverged.is_none() {
             if !self.world.quarantine().is_empty() {
-                self.diverged = Some(format!("{} bodies quarantined by rapier (non-finite state)", self.world.quarantine().bodies().len()));
-            } else if !self.world.bodies[self.chain.bodies[0]].translation().is_finite() {
+                self.diverged = Some(format!(
+                    "{} bodies quarantined by rapier (non-finite state)",
+                    self.world.quarantine().bodies().len()
+                ));
+            } else if !self.world.bodies[self.chain.bodies[0]]
+                .translation()
+                .is_finite()
+            {
                 self.diverged = Some("torso position is not finite".to_string());
             }
         }
@@ -362,7 +394,10 @@ impl Simulator {
             encoder_counts: counts,
             motor_current_a: self.currents_a,
             energy_j,
-            status: Status { torque_on: self.torque_on, ..Status::default() },
+            status: Status {
+                torque_on: self.torque_on,
+                ..Status::default()
+            },
         }
     }
 
@@ -374,7 +409,11 @@ impl Simulator {
     /// The ground's force on a collider over the last physics step (normal and friction),
     /// world x and y.
     fn ground_force_on(&self, collider: ColliderHandle) -> [f64; 2] {
-        let Some(pair) = self.world.narrow_phase.contact_pair(collider, self.model.ground_collider) else {
+        let Some(pair) = self
+            .world
+            .narrow_phase
+            .contact_pair(collider, self.model.ground_collider)
+        else {
             return [0.0; 2];
         };
         let mut on_first = [0.0f64; 2];
@@ -385,13 +424,20 @@ impl Simulator {
             // step's substeps.
             let n = manifold.data.normal;
             for point in &manifold.points {
-                let (i_n, i_t) = (point.data.impulse as f64, point.data.tangent_impulse.x as f64);
+                let (i_n, i_t) = (
+                    point.data.impulse as f64,
+                    point.data.tangent_impulse.x as f64,
+                );
                 on_first[0] += -(n.x as f64) * i_n + n.y as f64 * i_t;
                 on_first[1] += -(n.y as f64) * i_n - n.x as f64 * i_t;
             }
         }
         let dt = self.sim.physics_dt_s;
-        let sign = if pair.collider1 == collider { 1.0 } else { -1.0 };
+        let sign = if pair.collider1 == collider {
+            1.0
+        } else {
+            -1.0
+        };
         [sign * on_first[0] / dt, sign * on_first[1] / dt]
     }
 
@@ -404,9 +450,15 @@ impl Simulator {
         let soles = [0, 1].map(|leg| {
             let foot = &bodies[self.model.legs[leg].foot];
             let p = foot.translation();
-            model::sole_point(&self.robot, p.x as f64, p.y as f64, foot.rotation().angle() as f64)
+            model::sole_point(
+                &self.robot,
+                p.x as f64,
+                p.y as f64,
+                foot.rotation().angle() as f64,
+            )
         });
-        let foot_normal_force_n = [0, 1].map(|leg| self.ground_force_on(self.model.legs[leg].foot_collider)[1]);
+        let foot_normal_force_n =
+            [0, 1].map(|leg| self.ground_force_on(self.model.legs[leg].foot_collider)[1]);
         // The force through the hands, from the cart side's momentum over the last physics
         // step: what changed it beyond gravity and the wheels' ground contacts came through
         // the hand joint, and the robot feels the opposite. (The joint's own `impulses` do not
@@ -418,12 +470,24 @@ impl Simulator {
         } else {
             let now = self.cart_side_momentum();
             let before = self.cart_side_momentum_before;
-            let wheels_n = self.model.wheels.map(|w| self.ground_force_on(bodies[w].colliders()[0]));
-            let wheels_n = [wheels_n[0][0] + wheels_n[1][0], wheels_n[0][1] + wheels_n[1][1]];
+            let wheels_n = self
+                .model
+                .wheels
+                .map(|w| self.ground_force_on(bodies[w].colliders()[0]));
+            let wheels_n = [
+                wheels_n[0][0] + wheels_n[1][0],
+                wheels_n[0][1] + wheels_n[1][1],
+            ];
             // rapier's own masses (it sets them on the first step), as its momentum used.
-            let mass_kg: f64 = self.cart_side_bodies().map(|h| bodies[h].mass() as f64).sum();
+            let mass_kg: f64 = self
+                .cart_side_bodies()
+                .map(|h| bodies[h].mass() as f64)
+                .sum();
             let gravity_n = -mass_kg * self.sim.gravity_m_s2;
-            let on_cart = [(now[0] - before[0]) / dt - wheels_n[0], (now[1] - before[1]) / dt - gravity_n - wheels_n[1]];
+            let on_cart = [
+                (now[0] - before[0]) / dt - wheels_n[0],
+                (now[1] - before[1]) / dt - gravity_n - wheels_n[1],
+            ];
             [-on_cart[0], -on_cart[1]]
         };
         let handle = bodies[self.model.handle].translation();
@@ -449,17 +513,35 @@ impl Simulator {
             let b = &bodies[h];
             let p = b.translation();
             let (s, c) = (b.rotation().angle() as f64).sin_cos();
-            [p.x as f64 + c * local.0 - s * local.1, p.y as f64 + s * local.0 + c * local.1]
+            [
+                p.x as f64 + c * local.0 - s * local.1,
+                p.y as f64 + s * local.0 + c * local.1,
+            ]
         };
         let r = &self.robot;
         let m = &self.model;
         let mut segments = Vec::with_capacity(16);
-        segments.push(("torso", point(m.torso, (0.0, 0.0)), point(m.torso, (0.0, r.torso.length_m))));
-        for (leg, name) in [(0usize, ["right_thigh", "right_shank", "right_foot"]), (1, ["left_thigh", "left_shank", "left_foot"])] {
+        segments.push((
+            "torso",
+            point(m.torso, (0.0, 0.0)),
+            point(m.torso, (0.0, r.torso.length_m)),
+        ));
+        for (leg, name) in [
+            (0usize, ["right_thigh", "right_shank", "right_foot"]),
+            (1, ["left_thigh", "left_shank", "left_foot"]),
+        ] {
             let (thigh_len, shank_len) = m.leg_lengths_m[leg];
             let b = m.legs[leg];
-            segments.push((name[0], point(b.thigh, (0.0, 0.0)), point(b.thigh, (0.0, -thigh_len))));
-            segments.push((name[1], point(b.shank, (0.0, 0.0)), point(b.shank, (0.0, -shank_len))));
+            segments.push((
+                name[0],
+                point(b.thigh, (0.0, 0.0)),
+                point(b.thigh, (0.0, -thigh_len)),
+            ));
+            segments.push((
+                name[1],
+                point(b.shank, (0.0, 0.0)),
+                point(b.shank, (0.0, -shank_len)),
+            ));
             let h = r.foot.ankle_height_m;
             let heel = point(b.foot, (-r.foot.heel_m, -h));
             let toe = point(b.foot, (r.foot.length_m - r.foot.heel_m, -h));
@@ -467,14 +549,22 @@ impl Simulator {
             segments.push((name[2], point(b.foot, (0.0, 0.0)), heel));
             segments.push((name[2], point(b.foot, (0.0, 0.0)), toe));
         }
-        segments.push(("arm", point(m.arm, (0.0, 0.0)), point(m.arm, (0.0, -r.arm.length_m))));
+        segments.push((
+            "arm",
+            point(m.arm, (0.0, 0.0)),
+            point(m.arm, (0.0, -r.arm.length_m)),
+        ));
         let c = &r.cart;
         let axle_y = c.wheel_radius_m - c.handle_height_m;
         let rear = (c.handle_behind_rear_axle_m, axle_y);
         let front = (c.handle_behind_rear_axle_m + c.wheelbase_m, axle_y);
         segments.push(("cart", point(m.cart, (0.0, 0.0)), point(m.cart, rear)));
         segments.push(("cart", point(m.cart, rear), point(m.cart, front)));
-        segments.push(("cart", point(m.cart, (0.0, 0.0)), point(m.cart, (front.0, 0.0))));
+        segments.push((
+            "cart",
+            point(m.cart, (0.0, 0.0)),
+            point(m.cart, (front.0, 0.0)),
+        ));
         segments.push(("cart", point(m.cart, (front.0, 0.0)), point(m.cart, front)));
         let wheels = [0, 1].map(|i| (point(m.wheels[i], (0.0, 0.0)), c.wheel_radius_m));
         Skeleton { segments, wheels }
@@ -501,12 +591,17 @@ impl Robot for Simulator {
         };
         self.rebuild(StandingPose { torso_rad });
         let readings = self.readings(0.0);
-        Ok(Reset { readings, dead_time_s: 0.0 })
+        Ok(Reset {
+            readings,
+            dead_time_s: 0.0,
+        })
     }
 
     fn step(&mut self, targets: &JointTargets) -> Result<Readings, RobotError> {
         if let Some(bad) = targets.iter().position(|t| !t.is_finite()) {
-            return Err(RobotError::Link(format!("joint target {bad} is not finite")));
+            return Err(RobotError::Link(format!(
+                "joint target {bad} is not finite"
+            )));
         }
         let due = self.physics_steps + self.latency_steps;
         self.pending.push_back((due, *targets));
@@ -514,7 +609,10 @@ impl Robot for Simulator {
         for _ in 0..self.steps_per_control {
             self.physics_step();
             if let Some(what) = &self.diverged {
-                return Err(RobotError::Diverged { time_s: self.time_s(), what: what.clone() });
+                return Err(RobotError::Diverged {
+                    time_s: self.time_s(),
+                    what: what.clone(),
+                });
             }
         }
         let energy = self.energy_j;

@@ -44,6 +44,12 @@ fn a_rolling_cart_slows_as_its_axle_friction_says() {
     let slowed = roll(c, 1.0);
     let free = roll(0.0, 1.0);
     eprintln!("cart after 1 s from 0.5 m/s: {slowed:.4} m/s (viscous axles predict {expected:.4}), {free:.4} m/s with free axles");
-    assert!((slowed - expected).abs() < 0.03 * expected, "{slowed} m/s, expected {expected} m/s");
-    assert!((free - 0.5).abs() < 0.005, "free axles keep it rolling: {free} m/s");
+    assert!(
+        (slowed - expected).abs() < 0.03 * expected,
+        "{slowed} m/s, expected {expected} m/s"
+    );
+    assert!(
+        (free - 0.5).abs() < 0.005,
+        "free axles keep it rolling: {free} m/s"
+    );
 }

@@ -16,13 +16,35 @@ fn bits(readings: &Readings, truth: &GroundTruth) -> Vec<u64> {
     v.extend(readings.encoder_counts.iter().map(|&c| c as u32 as u64));
     v.extend(readings.motor_current_a.iter().map(|c| c.to_bits()));
     let s = readings.status;
-    v.push(u64::from(s.torque_on) | u64::from(s.fault) << 1 | u64::from(s.watchdog_tripped) << 2 | u64::from(s.estop) << 3);
-    v.extend([truth.time_s, truth.hip_x_m, truth.hip_y_m, truth.posture_rad, truth.handle_x_m, truth.handle_y_m, truth.cart_pitch_rad].map(f64::to_bits));
+    v.push(
+        u64::from(s.torque_on)
+            | u64::from(s.fault) << 1
+            | u64::from(s.watchdog_tripped) << 2
+            | u64::from(s.estop) << 3,
+    );
+    v.extend(
+        [
+            truth.time_s,
+            truth.hip_x_m,
+            truth.hip_y_m,
+            truth.posture_rad,
+            truth.handle_x_m,
+            truth.handle_y_m,
+            truth.cart_pitch_rad,
+        ]
+        .map(f64::to_bits),
+    );
     v.extend(truth.joint_angles_rad.iter().map(|a| a.to_bits()));
     for sole in truth.soles {
         v.extend([sole.x_m, sole.y_m, sole.pitch_rad].map(f64::to_bits));
     }
-    v.extend(truth.foot_normal_force_n.iter().chain(&truth.hand_force_n).map(|f| f.to_bits()));
+    v.extend(
+        truth
+            .foot_normal_force_n
+            .iter()
+            .chain(&truth.hand_force_n)
+            .map(|f| f.to_bits()),
+    );
     v
 }
 
@@ -40,7 +62,14 @@ fn sway_run(sim: &mut Simulator, seed: u64) -> Vec<Vec<u64>> {
 }
 
 fn first_difference(a: &[Vec<u64>], b: &[Vec<u64>]) -> Option<usize> {
-    a.iter().zip(b).position(|(x, y)| x != y).or(if a.len() == b.len() { None } else { Some(a.len().min(b.len())) })
+    a.iter()
+        .zip(b)
+        .position(|(x, y)| x != y)
+        .or(if a.len() == b.len() {
+            None
+        } else {
+            Some(a.len().min(b.len()))
+        })
 }
 
 #[test]
@@ -53,10 +82,22 @@ fn same_seed_same_bits_different_seed_different_run() {
     // ... and a fresh one, built with a different construction seed, which reset overrides.
     let mut second = Simulator::new(robot, sim, 99).unwrap();
     let c = sway_run(&mut second, common::SEED);
-    assert_eq!(first_difference(&a, &b), None, "a reset simulator repeats its run");
-    assert_eq!(first_difference(&a, &c), None, "a fresh simulator repeats the run");
+    assert_eq!(
+        first_difference(&a, &b),
+        None,
+        "a reset simulator repeats its run"
+    );
+    assert_eq!(
+        first_difference(&a, &c),
+        None,
+        "a fresh simulator repeats the run"
+    );
     let d = sway_run(&mut second, common::SEED + 1);
-    assert_eq!(first_difference(&a, &d), Some(0), "another seed starts from another lean");
+    assert_eq!(
+        first_difference(&a, &d),
+        Some(0),
+        "another seed starts from another lean"
+    );
 }
 
 /// The emulated hardware draws encoder noise from the seeded generator every period, and
@@ -71,5 +112,9 @@ fn the_noisy_emulated_hardware_is_deterministic_too() {
     let b = sway_run(&mut second, common::SEED);
     assert_eq!(first_difference(&a, &b), None, "same seed, same noisy run");
     let c = sway_run(&mut second, common::SEED + 1);
-    assert_eq!(first_difference(&a, &c), Some(0), "another seed, other noise");
+    assert_eq!(
+        first_difference(&a, &c),
+        Some(0),
+        "another seed, other noise"
+    );
 }

@@ -18,7 +18,10 @@ fn first_divergence(sim: &mut Simulator, standing: &JointTargets) -> Option<f64>
     for _ in 0..10 {
         match sim.step(&controllers::stand(standing)) {
             Err(RobotError::Diverged { time_s, what }) => {
-                assert!(what.contains("quarantined") || what.contains("not finite"), "says what happened: {what}");
+                assert!(
+                    what.contains("quarantined") || what.contains("not finite"),
+                    "says what happened: {what}"
+                );
                 return Some(time_s);
             }
             Err(e) => panic!("wrong error: {e}"),
@@ -31,15 +34,23 @@ fn first_divergence(sim: &mut Simulator, standing: &JointTargets) -> Option<f64>
 /// A simulator of these parameters diverges; the time it did.
 fn diverges(robot: RobotParams, sim: SimParams) -> f64 {
     let (mut sim, _, standing) = common::standing_with(robot, sim, common::SEED);
-    let time_s = first_divergence(&mut sim, &standing).expect("the broken simulator diverges within 10 control periods");
+    let time_s = first_divergence(&mut sim, &standing)
+        .expect("the broken simulator diverges within 10 control periods");
     // Stays an error, and what is left of the state can still be read without a panic.
-    assert!(matches!(sim.step(&standing), Err(RobotError::Diverged { .. })), "a diverged simulator keeps saying so");
+    assert!(
+        matches!(sim.step(&standing), Err(RobotError::Diverged { .. })),
+        "a diverged simulator keeps saying so"
+    );
     let _ = (sim.ground_truth(), sim.skeleton(), sim.joint_angles_rad());
     // A reset starts a new episode from scratch: time from zero, and (the configuration
     // being still broken) a fresh divergence at the same time, not a stale verdict.
     sim.reset(Some(common::SEED)).unwrap();
     assert_eq!(sim.time_s(), 0.0);
-    assert_eq!(first_divergence(&mut sim, &standing), Some(time_s), "the reset episode diverges as the first did");
+    assert_eq!(
+        first_divergence(&mut sim, &standing),
+        Some(time_s),
+        "the reset episode diverges as the first did"
+    );
     time_s
 }
 
@@ -48,7 +59,10 @@ fn a_zero_resistance_motor_diverges_into_an_error() {
     let (mut robot, sim) = common::paper_params();
     robot.knee.motor.resistance_ohm = 0.0;
     let t = diverges(robot, sim);
-    assert!(t <= 0.02, "0/0 current on the first physics step: diverged at {t} s");
+    assert!(
+        t <= 0.02,
+        "0/0 current on the first physics step: diverged at {t} s"
+    );
 }
 
 #[test]

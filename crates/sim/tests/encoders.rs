@@ -20,8 +20,14 @@ fn readings_are_the_nearest_whole_counts_and_the_kinematics_use_count_times_reso
     let (mut sim, _, standing) = common::standing(common::SEED);
     let robot = sim.params().clone();
     let resolution = TAU / robot.encoder_counts_per_rev as f64;
-    assert_eq!(robot.encoder_counts_per_rev, 2000, "section 2: 2000 counts per revolution");
-    let mut counts_seen = [std::collections::BTreeSet::new(), std::collections::BTreeSet::new()];
+    assert_eq!(
+        robot.encoder_counts_per_rev, 2000,
+        "section 2: 2000 counts per revolution"
+    );
+    let mut counts_seen = [
+        std::collections::BTreeSet::new(),
+        std::collections::BTreeSet::new(),
+    ];
     for k in 0..common::periods(&sim, 8.0) {
         let t = (k + 1) as f64 * sim.control_period_s();
         let readings = sim.step(&controllers::sway(&standing, t)).unwrap();
@@ -31,11 +37,18 @@ fn readings_are_the_nearest_whole_counts_and_the_kinematics_use_count_times_reso
             // Nearest count: within half a count of the true angle (plus f32 rounding of
             // the body angles it was computed from).
             let off = (count as f64 * resolution - angle).abs();
-            assert!(off <= 0.5 * resolution + 1e-6, "encoder {i}: count {count} is {off} rad from the angle {angle}");
+            assert!(
+                off <= 0.5 * resolution + 1e-6,
+                "encoder {i}: count {count} is {off} rad from the angle {angle}"
+            );
             if i < LEG_JOINTS {
                 // The kinematics' joint angle is the count times the resolution.
                 let in_counts = sensors.joints_rad[i] / resolution;
-                assert!((in_counts - count as f64).abs() < 1e-9, "joint {i}: {} rad is {in_counts} counts, read {count}", sensors.joints_rad[i]);
+                assert!(
+                    (in_counts - count as f64).abs() < 1e-9,
+                    "joint {i}: {} rad is {in_counts} counts, read {count}",
+                    sensors.joints_rad[i]
+                );
             }
         }
         counts_seen[0].insert(readings.encoder_counts[joint_index(Leg::Right, JointKind::Knee)]);
@@ -44,7 +57,10 @@ fn readings_are_the_nearest_whole_counts_and_the_kinematics_use_count_times_reso
     // The sway moves the joints through many counts (the knee over 0.4 rad, 127 counts; the
     // hand as the body rises and sinks 16 mm), so the test saw real quantisation.
     let distinct = counts_seen.map(|s| s.len());
-    assert!(distinct[0] > 100 && distinct[1] > 10, "too few distinct counts (knee, hand): {distinct:?}");
+    assert!(
+        distinct[0] > 100 && distinct[1] > 10,
+        "too few distinct counts (knee, hand): {distinct:?}"
+    );
 }
 
 /// Both knee angles, exact, and the worst so far.
@@ -71,11 +87,17 @@ fn the_knee_stop_holds_when_standing_commanded_past_it() {
         knee_angles(&sim, &mut worst);
     }
     eprintln!("standing, knees commanded +0.5 rad: knee angle at most {worst:+.5} rad");
-    assert!(worst <= KNEE_STOP_SLACK_RAD, "the knee passed its stop: {worst} rad");
+    assert!(
+        worst <= KNEE_STOP_SLACK_RAD,
+        "the knee passed its stop: {worst} rad"
+    );
     // The motors really push into the stop (the test would be empty otherwise).
     let readings = sim.step(&targets).unwrap();
     let knee_current = readings.motor_current_a[joint_index(Leg::Right, JointKind::Knee)];
-    assert!(knee_current > 1.0, "the knee motor pushes into the stop: {knee_current} A");
+    assert!(
+        knee_current > 1.0,
+        "the knee motor pushes into the stop: {knee_current} A"
+    );
 }
 
 #[test]
@@ -103,7 +125,15 @@ fn the_knee_stop_holds_when_swaying_into_it() {
         let knees = knee_angles(&sim, &mut worst);
         deepest = deepest.min(knees[0]);
     }
-    eprintln!("swaying into the stop: knee angle at most {worst:+.5} rad, deepest {deepest:.3} rad");
-    assert!(worst <= KNEE_STOP_SLACK_RAD, "the knee passed its stop: {worst} rad");
-    assert!(deepest < -0.5, "the knees really moved: deepest {deepest} rad");
+    eprintln!(
+        "swaying into the stop: knee angle at most {worst:+.5} rad, deepest {deepest:.3} rad"
+    );
+    assert!(
+        worst <= KNEE_STOP_SLACK_RAD,
+        "the knee passed its stop: {worst} rad"
+    );
+    assert!(
+        deepest < -0.5,
+        "the knees really moved: deepest {deepest} rad"
+    );
 }

@@ -31,25 +31,39 @@ fn check_balance(name: &str, robot: RobotParams, sim_params: SimParams) {
     for _ in 0..steps {
         sim.physics_step();
         let truth = sim.ground_truth();
-        assert!(truth.foot_normal_force_n.iter().all(|&f| f >= 0.0), "the ground only pushes: {:?}", truth.foot_normal_force_n);
+        assert!(
+            truth.foot_normal_force_n.iter().all(|&f| f >= 0.0),
+            "the ground only pushes: {:?}",
+            truth.foot_normal_force_n
+        );
         feet_n += truth.foot_normal_force_n[0] + truth.foot_normal_force_n[1];
         hands_n += truth.hand_force_n[1];
         hands_x_n += truth.hand_force_n[0];
     }
-    let (feet_n, hands_n, hands_x_n) = (feet_n / steps as f64, hands_n / steps as f64, hands_x_n / steps as f64);
+    let (feet_n, hands_n, hands_x_n) = (
+        feet_n / steps as f64,
+        hands_n / steps as f64,
+        hands_x_n / steps as f64,
+    );
     eprintln!(
         "{name}, standing: weight {weight_n:.2} N, feet {feet_n:.2} N, hands {hands_n:.3} N up ({:.2} % of the weight; half the arm's weight is {:.3} N), hands {hands_x_n:.3} N forward",
         100.0 * hands_n / weight_n,
         arm_weight_n / 2.0
     );
     let total = feet_n + hands_n;
-    assert!((total - weight_n).abs() < 0.02 * weight_n, "{name}: feet {feet_n} N + hands {hands_n} N = {total} N against a weight of {weight_n} N");
+    assert!(
+        (total - weight_n).abs() < 0.02 * weight_n,
+        "{name}: feet {feet_n} N + hands {hands_n} N = {total} N against a weight of {weight_n} N"
+    );
     assert!(
         (hands_n - arm_weight_n / 2.0).abs() < 0.1 * arm_weight_n / 2.0,
         "{name}: the hands carry {hands_n} N, half the arm's weight is {} N",
         arm_weight_n / 2.0
     );
-    assert!(hands_x_n.abs() < 0.01 * weight_n, "{name}: a free cart cannot push steadily: {hands_x_n} N");
+    assert!(
+        hands_x_n.abs() < 0.01 * weight_n,
+        "{name}: a free cart cannot push steadily: {hands_x_n} N"
+    );
 }
 
 #[test]
@@ -63,6 +77,9 @@ fn feet_and_hands_carry_the_robots_weight() {
 #[test]
 fn the_balance_holds_on_the_emulated_hardware_too() {
     let (robot, sim) = common::hardware_params();
-    assert!(sim.imperfections.handle_stiffness_n_per_m > 0.0 && sim.imperfections.left_leg_mass_scale != 1.0);
+    assert!(
+        sim.imperfections.handle_stiffness_n_per_m > 0.0
+            && sim.imperfections.left_leg_mass_scale != 1.0
+    );
     check_balance("hardware", robot, sim);
 }

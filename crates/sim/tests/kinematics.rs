@@ -31,39 +31,88 @@ fn encoder_kinematics_match_the_true_bodies_while_swaying() {
     let robot = sim.params().clone();
     let r = robot.encoder_resolution_rad();
     let (arm_m, torso_m) = (robot.arm.length_m, robot.torso.length_m);
-    let (thigh_m, shank_m, ankle_m) = (robot.thigh.length_m, robot.shank.length_m, robot.foot.ankle_height_m);
+    let (thigh_m, shank_m, ankle_m) = (
+        robot.thigh.length_m,
+        robot.shank.length_m,
+        robot.foot.ankle_height_m,
+    );
     // f32 body poses in rapier: angles and positions carry rounding of this order.
     let rounding = 1e-5;
     let mut worst = [0.0f64; 5]; // posture, height, hip offset, foot position, foot pitch: error / tolerance
-    let (mut max_pitch, mut max_dh, mut posture_range) = (0.0f64, 0.0f64, (f64::INFINITY, f64::NEG_INFINITY));
+    let (mut max_pitch, mut max_dh, mut posture_range) =
+        (0.0f64, 0.0f64, (f64::INFINITY, f64::NEG_INFINITY));
     for k in 0..common::periods(&sim, 20.0) {
         let t = (k + 1) as f64 * sim.control_period_s();
         let readings = sim.step(&controllers::sway(&standing, t)).unwrap();
         let s = Sensors::from_counts(&robot, &readings.encoder_counts);
         let truth = sim.ground_truth();
-        assert_eq!(s.failure(&robot), None, "the sway is survivable (t = {t:.2} s)");
+        assert_eq!(
+            s.failure(&robot),
+            None,
+            "the sway is survivable (t = {t:.2} s)"
+        );
         let p = truth.cart_pitch_rad.abs();
         let dh = (truth.handle_y_m - robot.cart.handle_height_m).abs();
         max_pitch = max_pitch.max(p);
         max_dh = max_dh.max(dh);
-        posture_range = (posture_range.0.min(truth.posture_rad), posture_range.1.max(truth.posture_rad));
+        posture_range = (
+            posture_range.0.min(truth.posture_rad),
+            posture_range.1.max(truth.posture_rad),
+        );
 
         let posture_tol = r + p + rounding;
         let body_tol = arm_m * (r / 2.0 + p) + torso_m * (r + p) + rounding;
-        let foot_tol = thigh_m * 1.5 * r + shank_m * 2.0 * r + ankle_m * 2.5 * r + (thigh_m + shank_m + ankle_m) * p + rounding;
+        let foot_tol = thigh_m * 1.5 * r
+            + shank_m * 2.0 * r
+            + ankle_m * 2.5 * r
+            + (thigh_m + shank_m + ankle_m) * p
+            + rounding;
         let pitch_tol = 2.5 * r + p + rounding;
         let mut check = |slot: usize, what: &str, error: f64, tol: f64| {
-            assert!(error <= tol, "t = {t:.2} s: {what} off by {error:.6}, tolerance {tol:.6}");
+            assert!(
+                error <= tol,
+                "t = {t:.2} s: {what} off by {error:.6}, tolerance {tol:.6}"
+            );
             worst[slot] = worst[slot].max(error / tol);
         };
-        check(0, "posture (rad)", (s.posture_rad - truth.posture_rad).abs(), posture_tol);
-        check(1, "body height (m)", (s.body_height_m - truth.hip_y_m).abs(), body_tol + dh);
-        check(2, "hip behind handle (m)", (s.hip_behind_handle_m - (truth.hip_x_m - truth.handle_x_m)).abs(), body_tol);
+        check(
+            0,
+            "posture (rad)",
+            (s.posture_rad - truth.posture_rad).abs(),
+            posture_tol,
+        );
+        check(
+            1,
+            "body height (m)",
+            (s.body_height_m - truth.hip_y_m).abs(),
+            body_tol + dh,
+        );
+        check(
+            2,
+            "hip behind handle (m)",
+            (s.hip_behind_handle_m - (truth.hip_x_m - truth.handle_x_m)).abs(),
+            body_tol,
+        );
         for leg in 0..2 {
             let (foot, sole) = (s.feet[leg], truth.soles[leg]);
-            check(3, "foot x from hip (m)", (foot.x_m - (sole.x_m - truth.hip_x_m)).abs(), foot_tol);
-            check(3, "foot y from hip (m)", ((foot.y_m - s.body_height_m) - (sole.y_m - truth.hip_y_m)).abs(), foot_tol);
-            check(4, "foot pitch (rad)", (foot.pitch_rad - sole.pitch_rad).abs(), pitch_tol);
+            check(
+                3,
+                "foot x from hip (m)",
+                (foot.x_m - (sole.x_m - truth.hip_x_m)).abs(),
+                foot_tol,
+            );
+            check(
+                3,
+                "foot y from hip (m)",
+                ((foot.y_m - s.body_height_m) - (sole.y_m - truth.hip_y_m)).abs(),
+                foot_tol,
+            );
+            check(
+                4,
+                "foot pitch (rad)",
+                (foot.pitch_rad - sole.pitch_rad).abs(),
+                pitch_tol,
+            );
         }
     }
     eprintln!(
@@ -79,8 +128,14 @@ fn encoder_kinematics_match_the_true_bodies_while_swaying() {
         posture_range.1
     );
     // The cart assumption holds well enough that the encoder resolution dominates.
-    assert!(max_pitch < r, "the cart pitched {max_pitch} rad, more than a count");
+    assert!(
+        max_pitch < r,
+        "the cart pitched {max_pitch} rad, more than a count"
+    );
     assert!(max_dh < 0.005, "the handle moved {max_dh} m off its height");
     // The sway really moved the body, so the comparison covered more than one pose.
-    assert!(posture_range.1 - posture_range.0 > 0.05, "posture barely moved: {posture_range:?}");
+    assert!(
+        posture_range.1 - posture_range.0 > 0.05,
+        "posture barely moved: {posture_range:?}"
+    );
 }

@@ -19,11 +19,20 @@ fn stands_a_minute_still_and_upright() {
     let (mut min_hip_y, mut max_hip_y) = (start.hip_y_m, start.hip_y_m);
     let (mut max_posture, mut max_slide) = (0.0f64, 0.0f64);
     for _ in 0..common::periods(&sim, 60.0) {
-        let readings = sim.step(&controllers::stand(&standing)).expect("no divergence");
+        let readings = sim
+            .step(&controllers::stand(&standing))
+            .expect("no divergence");
         let sensors = Sensors::from_counts(&robot, &readings.encoder_counts);
-        assert_eq!(sensors.failure(&robot), None, "failure while standing at t = {:.2} s: {sensors:?}", readings.time_s);
+        assert_eq!(
+            sensors.failure(&robot),
+            None,
+            "failure while standing at t = {:.2} s: {sensors:?}",
+            readings.time_s
+        );
         let truth = sim.ground_truth();
-        max_posture = max_posture.max(sensors.posture_rad.abs()).max(truth.posture_rad.abs());
+        max_posture = max_posture
+            .max(sensors.posture_rad.abs())
+            .max(truth.posture_rad.abs());
         min_hip_y = min_hip_y.min(truth.hip_y_m);
         max_hip_y = max_hip_y.max(truth.hip_y_m);
         for leg in 0..2 {
@@ -35,7 +44,11 @@ fn stands_a_minute_still_and_upright() {
         max_slide * 1e3
     );
     assert!(max_posture < PI / 20.0, "posture reached {max_posture} rad");
-    assert!(max_hip_y - min_hip_y < 0.01, "body height varied by {} m", max_hip_y - min_hip_y);
+    assert!(
+        max_hip_y - min_hip_y < 0.01,
+        "body height varied by {} m",
+        max_hip_y - min_hip_y
+    );
     assert!(max_slide < 0.005, "a foot slid {} m", max_slide);
 }
 
@@ -47,14 +60,23 @@ fn with_the_motors_off_it_falls_and_the_failure_signal_says_when() {
     let limits = &robot.failure;
     let (mut sensed, mut truth_crossed) = (None, None);
     for _ in 0..common::periods(&sim, 10.0) {
-        let readings = sim.step(&controllers::stand(&standing)).expect("no divergence while falling");
+        let readings = sim
+            .step(&controllers::stand(&standing))
+            .expect("no divergence while falling");
         assert!(!readings.status.torque_on);
-        assert!(readings.motor_current_a.iter().all(|&i| i == 0.0), "an open winding carries no current");
+        assert!(
+            readings.motor_current_a.iter().all(|&i| i == 0.0),
+            "an open winding carries no current"
+        );
         let truth = sim.ground_truth();
-        if truth_crossed.is_none() && (truth.posture_rad.abs() > limits.max_abs_posture_rad || truth.hip_y_m < limits.min_body_height_m) {
+        if truth_crossed.is_none()
+            && (truth.posture_rad.abs() > limits.max_abs_posture_rad
+                || truth.hip_y_m < limits.min_body_height_m)
+        {
             truth_crossed = Some(readings.time_s);
         }
-        if let Some(reason) = Sensors::from_counts(&robot, &readings.encoder_counts).failure(&robot) {
+        if let Some(reason) = Sensors::from_counts(&robot, &readings.encoder_counts).failure(&robot)
+        {
             sensed = Some((reason, readings.time_s));
             break;
         }
@@ -65,6 +87,12 @@ fn with_the_motors_off_it_falls_and_the_failure_signal_says_when() {
     // Not instantly (the robot starts upright and balanced), and not late: the encoders see
     // the crossing within a control period of when it happened (a count of error is 3 mrad,
     // a fall moves faster than that in a period).
-    assert!(t_fail > 0.2, "failure at {t_fail} s is before any fall could happen");
-    assert!((t_fail - t_truth).abs() <= 1.5 * sim.control_period_s(), "signalled at {t_fail} s, true crossing at {t_truth} s");
+    assert!(
+        t_fail > 0.2,
+        "failure at {t_fail} s is before any fall could happen"
+    );
+    assert!(
+        (t_fail - t_truth).abs() <= 1.5 * sim.control_period_s(),
+        "signalled at {t_fail} s, true crossing at {t_truth} s"
+    );
 }

@@ -28,7 +28,11 @@ impl BangBangGuardian {
     /// `clip_rad`: the posture CMAC's input truncation, shared by this one's inputs.
     pub fn new(params: &BangBangParams, clip_rad: f64) -> Result<Self, ControlError> {
         let c = clip_rad;
-        let inputs = [("posture_rad", -c, c), ("posture_prev_rad", -c, c), ("posture_prev2_rad", -c, c)];
+        let inputs = [
+            ("posture_rad", -c, c),
+            ("posture_prev_rad", -c, c),
+            ("posture_prev2_rad", -c, c),
+        ];
         let mut cmac = build_cmac(&inputs, &params.size, 3)?;
         // Write the bang-bang law at the centre of every cell of the first input (one layer:
         // one LMS step with alpha 1 sets a cell exactly), whatever the history inputs read.
@@ -51,7 +55,11 @@ impl BangBangGuardian {
                 }
             }
         }
-        Ok(BangBangGuardian { threshold_rad: params.threshold_rad, actor: CorrectionCmac::new(cmac, params.alpha), acting: false })
+        Ok(BangBangGuardian {
+            threshold_rad: params.threshold_rad,
+            actor: CorrectionCmac::new(cmac, params.alpha),
+            acting: false,
+        })
     }
 
     pub fn actor(&self) -> &CorrectionCmac {
@@ -71,8 +79,14 @@ impl Guardian for BangBangGuardian {
             return Ok(None);
         }
         let s = ctx.support_leg;
-        let joints = [joint_index(s, JointKind::Ankle), joint_index(s, JointKind::Hip), joint_index(s.other(), JointKind::Hip)];
-        let values = self.actor.propose(&ctx.posture_history_rad, &joints, &ctx.cpg_rad)?;
+        let joints = [
+            joint_index(s, JointKind::Ankle),
+            joint_index(s, JointKind::Hip),
+            joint_index(s.other(), JointKind::Hip),
+        ];
+        let values = self
+            .actor
+            .propose(&ctx.posture_history_rad, &joints, &ctx.cpg_rad)?;
         let mut p = Proposal::default();
         for k in 0..3 {
             p.joints_rad[joints[k]] = Some(values[k]);

@@ -22,7 +22,11 @@ impl Guardian for EnergyGuardian {
         "energy"
     }
 
-    fn critique(&mut self, ctx: &StepContext, _failure: Option<FailureReason>) -> Result<Option<f64>, ControlError> {
+    fn critique(
+        &mut self,
+        ctx: &StepContext,
+        _failure: Option<FailureReason>,
+    ) -> Result<Option<f64>, ControlError> {
         Ok(Some(-ctx.energy_j / self.energy_scale_j))
     }
 }

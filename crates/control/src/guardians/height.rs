@@ -40,8 +40,19 @@ impl HeightGuardian {
         let [lo, hi] = params.height_range_m;
         let inputs = [("step_length_m", -0.1, 0.3), ("body_height_m", lo, hi)];
         let actor = CorrectionCmac::new(build_cmac(&inputs, &params.size, 1)?, params.alpha);
-        let critic = TdCritic::new(build_cmac(&inputs, &params.critic.size, 1)?, params.critic.gamma, params.critic.beta)?;
-        Ok(HeightGuardian { params: params.clone(), control_period_s, actor, critic, average_m: 0.0, acting: false })
+        let critic = TdCritic::new(
+            build_cmac(&inputs, &params.critic.size, 1)?,
+            params.critic.gamma,
+            params.critic.beta,
+        )?;
+        Ok(HeightGuardian {
+            params: params.clone(),
+            control_period_s,
+            actor,
+            critic,
+            average_m: 0.0,
+            acting: false,
+        })
     }
 
     /// The running average the band is centred on.
@@ -79,12 +90,17 @@ impl Guardian for HeightGuardian {
         self.acting
     }
 
-    fn critique(&mut self, ctx: &StepContext, failure: Option<FailureReason>) -> Result<Option<f64>, ControlError> {
+    fn critique(
+        &mut self,
+        ctx: &StepContext,
+        failure: Option<FailureReason>,
+    ) -> Result<Option<f64>, ControlError> {
         let td = match failure {
             Some(_) => self.critic.terminal(-1.0)?,
             None => {
                 let r = violation_reinforcement(self.excess_m(ctx), HEIGHT_SPAN_M);
-                self.critic.step(&[ctx.step_length_m, ctx.sensors.body_height_m], r)?
+                self.critic
+                    .step(&[ctx.step_length_m, ctx.sensors.body_height_m], r)?
             }
         };
         Ok(Some(td))
@@ -106,7 +122,10 @@ impl Guardian for HeightGuardian {
     }
 
     fn save(&self) -> serde_json::Value {
-        to_json(&Saved { actor: self.actor.cmac.clone(), critic: self.critic.clone() })
+        to_json(&Saved {
+            actor: self.actor.cmac.clone(),
+            critic: self.critic.clone(),
+        })
     }
 
     fn load(&mut self, state: &serde_json::Value) -> Result<(), ControlError> {

@@ -32,13 +32,21 @@ pub(crate) fn to_json<T: serde::Serialize>(value: &T) -> serde_json::Value {
     serde_json::to_value(value).unwrap_or(serde_json::Value::Null)
 }
 
-pub(crate) fn from_json<T: serde::de::DeserializeOwned>(value: &serde_json::Value, what: &str) -> Result<T, crate::ControlError> {
-    serde_json::from_value(value.clone()).map_err(|e| crate::ControlError::Checkpoint(format!("{what}: {e}")))
+pub(crate) fn from_json<T: serde::de::DeserializeOwned>(
+    value: &serde_json::Value,
+    what: &str,
+) -> Result<T, crate::ControlError> {
+    serde_json::from_value(value.clone())
+        .map_err(|e| crate::ControlError::Checkpoint(format!("{what}: {e}")))
 }
 
 /// A critic and an actor CMAC with the same input layout must stay the same shape across a
 /// checkpoint: refuse a checkpoint whose CMACs were sized differently.
-pub(crate) fn same_shape(saved: &Cmac, current: &Cmac, what: &str) -> Result<(), crate::ControlError> {
+pub(crate) fn same_shape(
+    saved: &Cmac,
+    current: &Cmac,
+    what: &str,
+) -> Result<(), crate::ControlError> {
     if saved.config() != current.config() {
         return Err(crate::ControlError::Checkpoint(format!(
             "{what}: the checkpoint's CMAC is configured differently from the scenario's (resized?)"
@@ -47,6 +55,10 @@ pub(crate) fn same_shape(saved: &Cmac, current: &Cmac, what: &str) -> Result<(),
     Ok(())
 }
 
-pub(crate) fn critic_shape(saved: &TdCritic, current: &TdCritic, what: &str) -> Result<(), crate::ControlError> {
+pub(crate) fn critic_shape(
+    saved: &TdCritic,
+    current: &TdCritic,
+    what: &str,
+) -> Result<(), crate::ControlError> {
     same_shape(saved.cmac(), current.cmac(), what)
 }

@@ -39,10 +39,24 @@ struct Saved {
 impl PostureGuardian {
     pub fn new(params: &PostureParams) -> Result<Self, ControlError> {
         let c = params.clip_rad;
-        let inputs = [("posture_rad", -c, c), ("posture_prev_rad", -c, c), ("posture_prev2_rad", -c, c)];
+        let inputs = [
+            ("posture_rad", -c, c),
+            ("posture_prev_rad", -c, c),
+            ("posture_prev2_rad", -c, c),
+        ];
         let actor = CorrectionCmac::new(build_cmac(&inputs, &params.size, 3)?, params.alpha);
-        let critic = TdCritic::new(build_cmac(&inputs, &params.critic.size, 1)?, params.critic.gamma, params.critic.beta)?;
-        Ok(PostureGuardian { params: params.clone(), actor, critic, acting: false, ankle_teacher: None })
+        let critic = TdCritic::new(
+            build_cmac(&inputs, &params.critic.size, 1)?,
+            params.critic.gamma,
+            params.critic.beta,
+        )?;
+        Ok(PostureGuardian {
+            params: params.clone(),
+            actor,
+            critic,
+            acting: false,
+            ankle_teacher: None,
+        })
     }
 
     /// The joints its three outputs drive, for a supporting leg.
@@ -89,12 +103,16 @@ impl Guardian for PostureGuardian {
             return Ok(None);
         }
         let joints = Self::joints(ctx);
-        let values = self.actor.propose(&ctx.posture_history_rad, &joints, &ctx.cpg_rad)?;
+        let values = self
+            .actor
+            .propose(&ctx.posture_history_rad, &joints, &ctx.cpg_rad)?;
         let mut p = Proposal::default();
         for k in 0..3 {
             p.joints_rad[joints[k]] = Some(values[k]);
         }
-        if let (Some(ankle), Some((kp, kd, dt))) = (&mut p.joints_rad[joints[0]], self.ankle_teacher) {
+        if let (Some(ankle), Some((kp, kd, dt))) =
+            (&mut p.joints_rad[joints[0]], self.ankle_teacher)
+        {
             let [p0, p1, _] = ctx.posture_history_rad;
             *ankle += kp * p0 + kd * (p0 - p1) / dt;
         }
@@ -105,13 +123,20 @@ impl Guardian for PostureGuardian {
         self.acting
     }
 
-    fn critique(&mut self, ctx: &StepContext, failure: Option<FailureReason>) -> Result<Option<f64>, ControlError> {
+    fn critique(
+        &mut self,
+        ctx: &StepContext,
+        failure: Option<FailureReason>,
+    ) -> Result<Option<f64>, ControlError> {
         let x = ctx.posture_history_rad;
         let td = match failure {
             Some(_) => self.critic.terminal(-1.0)?,
             None => {
                 let excess = ctx.sensors.posture_rad.abs() - self.params.threshold_rad;
-                let r = violation_reinforcement(excess, self.params.clip_rad - self.params.threshold_rad);
+                let r = violation_reinforcement(
+                    excess,
+                    self.params.clip_rad - self.params.threshold_rad,
+                );
                 self.critic.step(&x, r)?
             }
         };
@@ -133,7 +158,10 @@ impl Guardian for PostureGuardian {
     }
 
     fn save(&self) -> serde_json::Value {
-        to_json(&Saved { actor: self.actor.cmac.clone(), critic: self.critic.clone() })
+        to_json(&Saved {
+            actor: self.actor.cmac.clone(),
+            critic: self.critic.clone(),
+        })
     }
 
     fn load(&mut self, state: &serde_json::Value) -> Result<(), ControlError> {

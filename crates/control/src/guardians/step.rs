@@ -37,12 +37,18 @@ pub struct StepGuardian {
 
 impl StepGuardian {
     pub fn new(params: &StepParams) -> Self {
-        StepGuardian { params: params.clone(), inside: false, hits: 0, anchor: None }
+        StepGuardian {
+            params: params.clone(),
+            inside: false,
+            hits: 0,
+            anchor: None,
+        }
     }
 
     /// Obstacle length for a step length (a linear function of S).
     pub fn obstacle_length_m(&self, step_length_m: f64) -> f64 {
-        self.params.obstacle_length_per_step * step_length_m.abs() + self.params.obstacle_length_offset_m
+        self.params.obstacle_length_per_step * step_length_m.abs()
+            + self.params.obstacle_length_offset_m
     }
 
     /// Whether a foot at `x_m` relative to the hip and `y_m` above the ground is inside an
@@ -55,7 +61,14 @@ impl StepGuardian {
         }
         let foothold_x = match self.anchor {
             Some((_, x, t)) => x - 2.0 * s / ctx.period_s * (ctx.time_s - t),
-            None => ideal_foot(leg_phase(ctx.phase, ctx.support_leg), ctx.step_length_m, 0.0).0,
+            None => {
+                ideal_foot(
+                    leg_phase(ctx.phase, ctx.support_leg),
+                    ctx.step_length_m,
+                    0.0,
+                )
+                .0
+            }
         };
         // Distance ahead of a gap centre, folded into one period of the pattern; obstacles
         // are centred half a step from each gap centre.
@@ -66,7 +79,11 @@ impl StepGuardian {
     /// Re-anchor the pattern on the supporting foot when the supporting leg changes.
     pub fn anchor_on_support(&mut self, ctx: &StepContext) {
         if self.anchor.map(|(leg, _, _)| leg) != Some(ctx.support_leg) {
-            self.anchor = Some((ctx.support_leg, ctx.sensors.feet[ctx.support_leg.index()].x_m, ctx.time_s));
+            self.anchor = Some((
+                ctx.support_leg,
+                ctx.sensors.feet[ctx.support_leg.index()].x_m,
+                ctx.time_s,
+            ));
         }
     }
 
@@ -81,7 +98,11 @@ impl Guardian for StepGuardian {
         "step"
     }
 
-    fn critique(&mut self, ctx: &StepContext, _failure: Option<FailureReason>) -> Result<Option<f64>, ControlError> {
+    fn critique(
+        &mut self,
+        ctx: &StepContext,
+        _failure: Option<FailureReason>,
+    ) -> Result<Option<f64>, ControlError> {
         self.anchor_on_support(ctx);
         let free = ctx.support_leg.other();
         let foot = ctx.sensors.feet[free.index()];

@@ -17,19 +17,28 @@ pub const SEED: u64 = 1;
 
 /// `scenarios/<name>.json` of the workspace.
 pub fn scenario_path(name: &str) -> PathBuf {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../scenarios").join(format!("{name}.json"))
+    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+        .join("../../scenarios")
+        .join(format!("{name}.json"))
 }
 
 /// A scenario file's `robot` and `sim` sections, validated.
 pub fn scenario_params(name: &str) -> (RobotParams, SimParams) {
     let path = scenario_path(name);
-    let text = std::fs::read_to_string(&path).unwrap_or_else(|e| panic!("reading {}: {e}", path.display()));
-    let scenario: serde_json::Value = serde_json::from_str(&text).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
-    let robot: RobotParams = serde_json::from_value(scenario["robot"].clone()).unwrap_or_else(|e| panic!("{name}.json robot: {e}"));
-    let sim: SimParams = serde_json::from_value(scenario["sim"].clone()).unwrap_or_else(|e| panic!("{name}.json sim: {e}"));
+    let text = std::fs::read_to_string(&path)
+        .unwrap_or_else(|e| panic!("reading {}: {e}", path.display()));
+    let scenario: serde_json::Value =
+        serde_json::from_str(&text).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+    let robot: RobotParams = serde_json::from_value(scenario["robot"].clone())
+        .unwrap_or_else(|e| panic!("{name}.json robot: {e}"));
+    let sim: SimParams = serde_json::from_value(scenario["sim"].clone())
+        .unwrap_or_else(|e| panic!("{name}.json sim: {e}"));
     let check = Check::new(&format!("{name}.json"));
-    robot.validate(&check.at("robot")).unwrap_or_else(|e| panic!("{e}"));
-    sim.validate(&check.at("sim"), robot.control_period_s, robot.pid_period_s).unwrap_or_else(|e| panic!("{e}"));
+    robot
+        .validate(&check.at("robot"))
+        .unwrap_or_else(|e| panic!("{e}"));
+    sim.validate(&check.at("sim"), robot.control_period_s, robot.pid_period_s)
+        .unwrap_or_else(|e| panic!("{e}"));
     (robot, sim)
 }
 
@@ -54,7 +63,11 @@ pub fn simulated_robot_mass_kg(robot: &RobotParams, sim: &SimParams) -> f64 {
 
 /// A simulator of the given parameters reset with `seed`, its first readings, and the targets
 /// that hold it standing.
-pub fn standing_with(robot: RobotParams, sim: SimParams, seed: u64) -> (Simulator, Readings, JointTargets) {
+pub fn standing_with(
+    robot: RobotParams,
+    sim: SimParams,
+    seed: u64,
+) -> (Simulator, Readings, JointTargets) {
     let mut simulator = Simulator::new(robot, sim, seed).expect("simulator builds");
     let reset = simulator.reset(Some(seed)).expect("reset");
     let standing = simulator.current_targets();
