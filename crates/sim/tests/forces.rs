@@ -9,7 +9,9 @@
 //! checks the hand force's sign and size on its own.
 //!
 //! Checked on the paper scenario and on the emulated hardware's (sprung handle, heavier left
-//! leg). Averaged over two seconds of physics steps after a second of settling: single contact
+//! leg). The hardware cart's draggy axles (rapier velocity motors, which at rest hold like a
+//! brake) can push back, so there only the total balance is checked, not the free cart's
+//! half-arm share. Averaged over two seconds of physics steps after a second of settling: single contact
 //! impulses are noisy, step to step, but every step's impulses add up to what held the body.
 
 mod common;
@@ -19,7 +21,7 @@ use biped_sim::controllers;
 
 /// Stand `seconds` after a second of settling, averaging every physics step's forces; check
 /// the balance and print it.
-fn check_balance(name: &str, robot: RobotParams, sim_params: SimParams) {
+fn check_balance(name: &str, robot: RobotParams, sim_params: SimParams, free_cart: bool) {
     let weight_n = common::simulated_robot_mass_kg(&robot, &sim_params) * sim_params.gravity_m_s2;
     let arm_weight_n = robot.arm.mass_kg * sim_params.gravity_m_s2;
     let (mut sim, _, standing) = common::standing_with(robot, sim_params, common::SEED);
@@ -55,6 +57,9 @@ fn check_balance(name: &str, robot: RobotParams, sim_params: SimParams) {
         (total - weight_n).abs() < 0.02 * weight_n,
         "{name}: feet {feet_n} N + hands {hands_n} N = {total} N against a weight of {weight_n} N"
     );
+    if !free_cart {
+        return;
+    }
     assert!(
         (hands_n - arm_weight_n / 2.0).abs() < 0.1 * arm_weight_n / 2.0,
         "{name}: the hands carry {hands_n} N, half the arm's weight is {} N",
@@ -69,7 +74,7 @@ fn check_balance(name: &str, robot: RobotParams, sim_params: SimParams) {
 #[test]
 fn feet_and_hands_carry_the_robots_weight() {
     let (robot, sim) = common::paper_params();
-    check_balance("paper", robot, sim);
+    check_balance("paper", robot, sim, true);
 }
 
 /// The emulated hardware holds its hands on a sprung handle (a separate body on the cart side)
@@ -81,5 +86,5 @@ fn the_balance_holds_on_the_emulated_hardware_too() {
         sim.imperfections.handle_stiffness_n_per_m > 0.0
             && sim.imperfections.left_leg_mass_scale != 1.0
     );
-    check_balance("hardware", robot, sim);
+    check_balance("hardware", robot, sim, false);
 }
