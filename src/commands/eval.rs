@@ -330,6 +330,23 @@ pub fn run(args: EvalArgs, quiet: bool) -> Result<ExitCode> {
     write_learned_commands(&out, &checkpoint.scenario, &records)?;
 
     if !args.no_pictures && !robot.skeletons.is_empty() {
+        // A chronophotograph as gait papers show one: two gait periods from the middle of
+        // the walk, a frame every 0.1 s; and an overview of the whole walk.
+        let mid = robot.skeletons.len() / 2;
+        let span = ((2.0 * g.period_s) / 0.1).round() as usize;
+        let start = mid.saturating_sub(span / 2);
+        let close: Vec<Frame> = robot.skeletons[start..(start + span).min(robot.skeletons.len())]
+            .iter()
+            .map(|(t, s)| frame(*t, s))
+            .collect();
+        let mut spec = PictureSpec::new(format!(
+            "biped walk: two gait periods from t = {:.1} s, a frame every 0.1 s",
+            robot.skeletons[start].0
+        ));
+        spec.px_per_m = 600.0;
+        if let Some(w) = biped_report::chronophotograph(out.file("walk.png"), &close, &spec)? {
+            eprintln!("warning: walk.png has no text: {w}");
+        }
         let every = (robot.skeletons.len() / 40).max(1);
         let chrono: Vec<Frame> = robot
             .skeletons
@@ -338,13 +355,15 @@ pub fn run(args: EvalArgs, quiet: bool) -> Result<ExitCode> {
             .map(|(t, s)| frame(*t, s))
             .collect();
         let mut spec = PictureSpec::new(format!(
-            "biped walk, {} s (every {:.1} s)",
+            "biped walk, {} s (a frame every {:.1} s)",
             summary.walk_s,
             every as f64 * 0.1
         ));
         spec.px_per_m = 300.0;
-        if let Some(w) = biped_report::chronophotograph(out.file("walk.png"), &chrono, &spec)? {
-            eprintln!("warning: walk.png has no text: {w}");
+        if let Some(w) =
+            biped_report::chronophotograph(out.file("walk-overview.png"), &chrono, &spec)?
+        {
+            eprintln!("warning: walk-overview.png has no text: {w}");
         }
         let gif_every = (robot.skeletons.len() / biped_report::MAX_GIF_FRAMES).max(1);
         let frames: Vec<Frame> = robot

@@ -45,25 +45,7 @@ pub fn run(args: FiguresArgs, quiet: bool) -> Result<ExitCode> {
                 );
                 out.figure("fig27", &Table::new(t.0, t.1)?, &spec)?;
             }
-            11 => {
-                let g = &scenario.gait;
-                let (cols, rows) = biped_control::figures::fig11(
-                    &scenario.robot,
-                    g.step_length_m,
-                    g.period_s,
-                    g.step_height_m,
-                    240,
-                );
-                let spec = PlotSpec::new(
-                    "Figure 11: ideal foot positions",
-                    "t (s)",
-                    vec![
-                        Panel::new("x relative to hip (m)").series(&["right_x_m", "left_x_m"]),
-                        Panel::new("height above ground (m)").series(&["right_y_m", "left_y_m"]),
-                    ],
-                );
-                out.figure("fig11", &Table::new(cols, rows)?, &spec)?;
-            }
+            11 => super::pretrain::write_fig11(&out, &scenario)?,
             _ => unreachable!("checked above"),
         }
     }

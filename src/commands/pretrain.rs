@@ -88,6 +88,12 @@ pub fn write_gait_figures(
     checkpoint: &Checkpoint,
     label: &str,
 ) -> Result<()> {
+    write_fig11(out, scenario)?;
+    write_cpg_figures(out, scenario, checkpoint, label)
+}
+
+/// Figure 11: the ideal foot positions of the scenario's gait over one period.
+pub fn write_fig11(out: &OutDir, scenario: &Scenario) -> Result<()> {
     let g = &scenario.gait;
     let (cols, rows) = biped_control::figures::fig11(
         &scenario.robot,
@@ -107,8 +113,7 @@ pub fn write_gait_figures(
             Panel::new("height above ground (m)").series(&["right_y_m", "left_y_m"]),
         ],
     );
-    out.figure("fig11", &Table::new(cols, rows)?, &spec)?;
-    write_cpg_figures(out, scenario, checkpoint, label)
+    out.figure("fig11", &Table::new(cols, rows)?, &spec)
 }
 
 /// Figures 19-21 only (ideal versus the checkpoint's CPG).

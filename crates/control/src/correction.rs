@@ -39,6 +39,26 @@ pub fn build_cmac(
     )?)
 }
 
+/// The joints of the posture-type guardians' three outputs (section 3.2: "supporting ankle
+/// joint, and two hip joints"): the supporting ankle, the supporting hip, the free hip.
+pub fn support_ankle_and_hips(support: biped_robot::Leg) -> [usize; 3] {
+    use biped_robot::{joint_index, JointKind};
+    [
+        joint_index(support, JointKind::Ankle),
+        joint_index(support, JointKind::Hip),
+        joint_index(support.other(), JointKind::Hip),
+    ]
+}
+
+/// A proposal naming `joints` with `values`.
+pub fn proposal_for(joints: &[usize], values: &[f64]) -> crate::guardian::Proposal {
+    let mut p = crate::guardian::Proposal::default();
+    for (&j, &v) in joints.iter().zip(values) {
+        p.joints_rad[j] = Some(v);
+    }
+    p
+}
+
 /// The last proposal, remembered for the update that follows it.
 #[derive(Debug, Clone)]
 struct Pending {

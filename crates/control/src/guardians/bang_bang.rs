@@ -12,11 +12,11 @@
 
 use super::{from_json, same_shape, to_json};
 use crate::context::StepContext;
-use crate::correction::{build_cmac, CorrectionCmac};
+use crate::correction::{build_cmac, proposal_for, support_ankle_and_hips, CorrectionCmac};
 use crate::error::ControlError;
 use crate::guardian::{Guardian, Proposal};
 use crate::scenario::BangBangParams;
-use biped_robot::{joint_index, JointKind, LEG_JOINTS};
+use biped_robot::LEG_JOINTS;
 
 pub struct BangBangGuardian {
     threshold_rad: f64,
@@ -78,20 +78,11 @@ impl Guardian for BangBangGuardian {
             self.actor.clear();
             return Ok(None);
         }
-        let s = ctx.support_leg;
-        let joints = [
-            joint_index(s, JointKind::Ankle),
-            joint_index(s, JointKind::Hip),
-            joint_index(s.other(), JointKind::Hip),
-        ];
+        let joints = support_ankle_and_hips(ctx.support_leg);
         let values = self
             .actor
             .propose(&ctx.posture_history_rad, &joints, &ctx.cpg_rad)?;
-        let mut p = Proposal::default();
-        for k in 0..3 {
-            p.joints_rad[joints[k]] = Some(values[k]);
-        }
-        Ok(Some(p))
+        Ok(Some(proposal_for(&joints, &values)))
     }
 
     fn acting(&self) -> bool {

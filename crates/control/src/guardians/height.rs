@@ -7,7 +7,7 @@
 //! height each episode. Its TD critic CMAC reads the same inputs. Raw reinforcement: 0 inside
 //! the band, falling linearly to -1 at 10 cm outside it, -1 at any failure.
 
-use super::{critic_shape, from_json, same_shape, to_json, violation_reinforcement};
+use super::{load_actor_critic, save_actor_critic, violation_reinforcement};
 use crate::context::StepContext;
 use crate::correction::{build_cmac, CorrectionCmac};
 use crate::error::ControlError;
@@ -15,7 +15,6 @@ use crate::guardian::{Guardian, Proposal};
 use crate::scenario::HeightParams;
 use biped_learn::TdCritic;
 use biped_robot::{joint_index, FailureReason, JointKind, LEG_JOINTS};
-use serde::{Deserialize, Serialize};
 
 /// Excess over the band at which the raw reinforcement reaches -1.
 const HEIGHT_SPAN_M: f64 = 0.1;
@@ -27,12 +26,6 @@ pub struct HeightGuardian {
     critic: TdCritic,
     average_m: f64,
     acting: bool,
-}
-
-#[derive(Serialize, Deserialize)]
-struct Saved {
-    actor: biped_learn::Cmac,
-    critic: TdCritic,
 }
 
 impl HeightGuardian {
@@ -122,18 +115,10 @@ impl Guardian for HeightGuardian {
     }
 
     fn save(&self) -> serde_json::Value {
-        to_json(&Saved {
-            actor: self.actor.cmac.clone(),
-            critic: self.critic.clone(),
-        })
+        save_actor_critic(&self.actor, &self.critic)
     }
 
     fn load(&mut self, state: &serde_json::Value) -> Result<(), ControlError> {
-        let saved: Saved = from_json(state, "height guardian")?;
-        same_shape(&saved.actor, &self.actor.cmac, "height actor")?;
-        critic_shape(&saved.critic, &self.critic, "height critic")?;
-        self.actor.cmac = saved.actor;
-        self.critic = saved.critic;
-        Ok(())
+        load_actor_critic(state, &mut self.actor, &mut self.critic, "height guardian")
     }
 }

@@ -55,10 +55,38 @@ pub(crate) fn same_shape(
     Ok(())
 }
 
-pub(crate) fn critic_shape(
-    saved: &TdCritic,
-    current: &TdCritic,
+/// The saved state of a guardian with an action CMAC and a TD critic (posture, height).
+#[derive(serde::Serialize, serde::Deserialize)]
+struct ActorCriticState {
+    actor: Cmac,
+    critic: TdCritic,
+}
+
+pub(crate) fn save_actor_critic(
+    actor: &crate::correction::CorrectionCmac,
+    critic: &TdCritic,
+) -> serde_json::Value {
+    to_json(&ActorCriticState {
+        actor: actor.cmac.clone(),
+        critic: critic.clone(),
+    })
+}
+
+/// Restore what `save_actor_critic` wrote, refusing CMACs of another shape.
+pub(crate) fn load_actor_critic(
+    state: &serde_json::Value,
+    actor: &mut crate::correction::CorrectionCmac,
+    critic: &mut TdCritic,
     what: &str,
 ) -> Result<(), crate::ControlError> {
-    same_shape(saved.cmac(), current.cmac(), what)
+    let saved: ActorCriticState = from_json(state, what)?;
+    same_shape(&saved.actor, &actor.cmac, &format!("{what} actor"))?;
+    same_shape(
+        saved.critic.cmac(),
+        critic.cmac(),
+        &format!("{what} critic"),
+    )?;
+    actor.cmac = saved.actor;
+    *critic = saved.critic;
+    Ok(())
 }

@@ -10,15 +10,14 @@
 //! while |posture| is within pi/20, falls linearly to -1 as it approaches pi/5, and is -1 at
 //! any failure (terminal).
 
-use super::{critic_shape, from_json, same_shape, to_json, violation_reinforcement};
+use super::{load_actor_critic, save_actor_critic, violation_reinforcement};
 use crate::context::StepContext;
-use crate::correction::{build_cmac, CorrectionCmac};
+use crate::correction::{build_cmac, proposal_for, support_ankle_and_hips, CorrectionCmac};
 use crate::error::ControlError;
 use crate::guardian::{Guardian, Proposal};
 use crate::scenario::PostureParams;
 use biped_learn::TdCritic;
-use biped_robot::{joint_index, FailureReason, JointKind, LEG_JOINTS};
-use serde::{Deserialize, Serialize};
+use biped_robot::{FailureReason, LEG_JOINTS};
 
 pub struct PostureGuardian {
     params: PostureParams,
@@ -28,12 +27,6 @@ pub struct PostureGuardian {
     /// The first PD teacher of Figure 12 (pre-training only): gains on posture and its rate,
     /// and the control period for the rate.
     ankle_teacher: Option<(f64, f64, f64)>,
-}
-
-#[derive(Serialize, Deserialize)]
-struct Saved {
-    actor: biped_learn::Cmac,
-    critic: TdCritic,
 }
 
 impl PostureGuardian {
@@ -57,16 +50,6 @@ impl PostureGuardian {
             acting: false,
             ankle_teacher: None,
         })
-    }
-
-    /// The joints its three outputs drive, for a supporting leg.
-    fn joints(ctx: &StepContext) -> [usize; 3] {
-        let support = ctx.support_leg;
-        [
-            joint_index(support, JointKind::Ankle),
-            joint_index(support, JointKind::Hip),
-            joint_index(support.other(), JointKind::Hip),
-        ]
     }
 
     /// Pre-training (Figure 12): a PD teacher on posture whose action is added to this
@@ -102,14 +85,11 @@ impl Guardian for PostureGuardian {
             self.actor.clear();
             return Ok(None);
         }
-        let joints = Self::joints(ctx);
+        let joints = support_ankle_and_hips(ctx.support_leg);
         let values = self
             .actor
             .propose(&ctx.posture_history_rad, &joints, &ctx.cpg_rad)?;
-        let mut p = Proposal::default();
-        for k in 0..3 {
-            p.joints_rad[joints[k]] = Some(values[k]);
-        }
+        let mut p = proposal_for(&joints, &values);
         if let (Some(ankle), Some((kp, kd, dt))) =
             (&mut p.joints_rad[joints[0]], self.ankle_teacher)
         {
@@ -158,18 +138,10 @@ impl Guardian for PostureGuardian {
     }
 
     fn save(&self) -> serde_json::Value {
-        to_json(&Saved {
-            actor: self.actor.cmac.clone(),
-            critic: self.critic.clone(),
-        })
+        save_actor_critic(&self.actor, &self.critic)
     }
 
     fn load(&mut self, state: &serde_json::Value) -> Result<(), ControlError> {
-        let saved: Saved = from_json(state, "posture guardian")?;
-        same_shape(&saved.actor, &self.actor.cmac, "posture actor")?;
-        critic_shape(&saved.critic, &self.critic, "posture critic")?;
-        self.actor.cmac = saved.actor;
-        self.critic = saved.critic;
-        Ok(())
+        load_actor_critic(state, &mut self.actor, &mut self.critic, "posture guardian")
     }
 }
