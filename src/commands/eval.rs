@@ -421,6 +421,8 @@ pub fn run(args: EvalArgs, quiet: bool) -> Result<ExitCode> {
         "obstacle_hits_per_step": if gait.steps > 0 { summary.obstacle_hits as f64 / gait.steps as f64 } else { 0.0 },
         "posture_intervention_fraction": summary.posture_periods as f64 / summary.control_periods.max(1) as f64,
         "energy_j": summary.energy_j,
+        "odometry_m": summary.odometry_m,
+        "desired_distance_m": summary.desired_distance_m,
     });
     out.json("summary.json", &json)?;
     if !quiet {

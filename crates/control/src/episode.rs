@@ -54,11 +54,24 @@ pub struct EpisodeSummary {
     pub energy_j: f64,
     /// Operator dead time before it (hardware restarts).
     pub dead_time_s: f64,
+    /// How far the body went forward, from the encoders alone (odometry): the sum, over
+    /// control periods in which the same foot stayed the lower one, of how far that foot
+    /// moved back relative to the hip.
+    pub odometry_m: f64,
+    /// How far the step-length command asked it to go: the integral of the desired walking
+    /// speed 2 S / T.
+    pub desired_distance_m: f64,
 }
 
 impl EpisodeSummary {
     pub fn completed(&self) -> bool {
         self.failure.is_none()
+    }
+
+    /// A walk, not a stand: it went at least half the distance asked for. A robot that
+    /// survives the planned time standing still (an untrained CPG does) has not walked.
+    pub fn walked(&self) -> bool {
+        self.odometry_m >= 0.5 * self.desired_distance_m
     }
 }
 
@@ -85,7 +98,10 @@ pub fn run_episode<R: Robot + ?Sized>(
         obstacle_hits: 0,
         energy_j: 0.0,
         dead_time_s: reset.dead_time_s,
+        odometry_m: 0.0,
+        desired_distance_m: 0.0,
     };
+    let mut last_sensors = Sensors::from_counts(&params, &readings.encoder_counts);
     let mut k: u64 = 0;
     loop {
         let t = k as f64 * dt;
@@ -103,10 +119,17 @@ pub fn run_episode<R: Robot + ?Sized>(
         k += 1;
         summary.control_periods = k;
         let t_next = k as f64 * dt;
+        summary.desired_distance_m += 2.0 * s / schedule.period_s * dt;
         let (next, failure) = match robot.step(&targets) {
             Ok(r) => {
-                let failure = Sensors::from_counts(&params, &r.encoder_counts).failure(&params);
-                (Some(r), failure)
+                let sensors = Sensors::from_counts(&params, &r.encoder_counts);
+                let leg = sensors.support_leg;
+                if leg == last_sensors.support_leg {
+                    summary.odometry_m +=
+                        last_sensors.feet[leg.index()].x_m - sensors.feet[leg.index()].x_m;
+                }
+                last_sensors = sensors;
+                (Some(r), sensors.failure(&params))
             }
             Err(RobotError::Diverged { .. }) => (None, Some(FailureReason::Nan)),
             Err(e) => return Err(e.into()),

@@ -3,6 +3,10 @@
 //! simulated-time limit is reached. Its statistics are the learning curve of Figure 13 and
 //! the posture intervention frequency of Figure 24.
 //!
+//! A walk counts as the target walk only if it lasted the target time without failure and
+//! went at least half the distance the step-length command asked for, by encoder odometry:
+//! standing still for 80 s is not walking (an untrained CPG does exactly that).
+//!
 //! Averaging (Figure 13's "average successful walking time"): the mean walk time of the
 //! last `learning.average_episodes` episodes, every episode counted, failed or not, because a
 //! walk's length up to its failure is what the curve measures.
@@ -25,6 +29,9 @@ pub struct EpisodeRow {
     pub posture_fraction: f64,
     pub obstacle_hits: u64,
     pub dead_time_s: f64,
+    /// Forward travel from the encoders (see `EpisodeSummary::odometry_m`).
+    #[serde(default)]
+    pub odometry_m: f64,
 }
 
 /// Where a learning run stands; saved in checkpoints so a run resumes where it stopped.
@@ -59,7 +66,7 @@ impl Progress {
         self.walking_s += e.walk_s;
         self.dead_s += e.dead_time_s;
         self.longest_walk_s = self.longest_walk_s.max(e.walk_s);
-        let reached = e.completed() && e.walk_s >= target_walk_s - 1e-6;
+        let reached = e.completed() && e.walked() && e.walk_s >= target_walk_s - 1e-6;
         if reached && !self.learned {
             self.learned = true;
             self.walking_s_to_learn = Some(self.walking_s);
@@ -75,6 +82,7 @@ impl Progress {
             },
             obstacle_hits: e.obstacle_hits,
             dead_time_s: e.dead_time_s,
+            odometry_m: e.odometry_m,
         });
     }
 }
@@ -140,6 +148,8 @@ mod tests {
             obstacle_hits: 1,
             energy_j: 0.0,
             dead_time_s: 0.0,
+            odometry_m: walk_s * 0.1,
+            desired_distance_m: walk_s * 0.15,
         }
     }
 
@@ -151,9 +161,13 @@ mod tests {
         assert_eq!(p.average_walk_s(1), 4.0);
         assert_eq!(p.average_walk_s(10), 3.0);
         assert!(!p.learned);
+        let mut stood = summary(80.0, None);
+        stood.odometry_m = 0.01;
+        p.record(&stood, 80.0);
+        assert!(!p.learned, "80 s standing still is not a walk");
         p.record(&summary(80.0, None), 80.0);
         assert!(p.learned);
-        assert_eq!(p.walking_s_to_learn, Some(86.0));
+        assert_eq!(p.walking_s_to_learn, Some(166.0));
         assert_eq!(p.rows[0].posture_fraction, 0.25);
         assert_eq!(p.longest_walk_s, 80.0);
     }
