@@ -57,6 +57,32 @@ impl OutDir {
         Ok(())
     }
 
+    /// `name.csv` with every row, and its plot `name.png` of the rows whose first column is
+    /// at most `x_max` (a whole walk of dense oscillations does not read as a plot; the
+    /// paper's walk figures show 18 s).
+    pub fn figure_window(
+        &self,
+        name: &str,
+        table: &Table,
+        spec: &PlotSpec,
+        x_max: f64,
+    ) -> Result<()> {
+        self.csv(&format!("{name}.csv"), table)?;
+        let window = Table::new(
+            table.columns.clone(),
+            table
+                .rows
+                .iter()
+                .filter(|r| r[0] <= x_max)
+                .cloned()
+                .collect(),
+        )?;
+        if let Some(warning) = plot_table(self.file(&format!("{name}.png")), &window, spec)? {
+            eprintln!("warning: {name}.png has no text: {warning}");
+        }
+        Ok(())
+    }
+
     /// `name.csv` and its plot `name.png`. A missing font only costs the plot its text (the
     /// CSV is the data); the warning is printed once per plot.
     pub fn figure(&self, name: &str, table: &Table, spec: &PlotSpec) -> Result<()> {

@@ -23,6 +23,10 @@ use biped_sim::{GroundTruth, Simulator, Skeleton};
 use serde_json::json;
 use std::process::ExitCode;
 
+/// The walk figures are plotted over this first stretch of the walk (the paper's Figures 22
+/// and 23 show an 18 s walk); their CSV files hold the whole walk.
+const PLOT_WINDOW_S: f64 = 18.0;
+
 /// The simulator, recording ground truth after every step and a skeleton every
 /// `skeleton_every` steps (evaluation only: the learner never sees these).
 pub struct RecordingSim {
@@ -277,53 +281,63 @@ pub fn run(args: EvalArgs, quiet: bool) -> Result<ExitCode> {
             ],
         )
     };
-    out.figure(
+    out.figure_window(
         "fig15",
         &pick(&["t_s", "right_x_m", "right_y_m"])?,
-        &two("Figure 15: right foot", "right_x_m", "right_y_m"),
+        &two(
+            "Figure 15: right foot (first 18 s; the CSV has the whole walk)",
+            "right_x_m",
+            "right_y_m",
+        ),
+        PLOT_WINDOW_S,
     )?;
-    out.figure(
+    out.figure_window(
         "fig16",
         &pick(&["t_s", "left_x_m", "left_y_m"])?,
-        &two("Figure 16: left foot", "left_x_m", "left_y_m"),
+        &two("Figure 16: left foot (first 18 s)", "left_x_m", "left_y_m"),
+        PLOT_WINDOW_S,
     )?;
-    out.figure(
+    out.figure_window(
         "fig17",
         &pick(&["t_s", "right_x_m", "left_x_m"])?,
         &PlotSpec::new(
-            "Figure 17: feet x",
+            "Figure 17: feet x (first 18 s)",
             "t (s)",
             vec![Panel::new("x relative to hip (m)")],
         ),
+        PLOT_WINDOW_S,
     )?;
-    out.figure(
+    out.figure_window(
         "fig18",
         &pick(&["t_s", "right_y_m", "left_y_m"])?,
         &PlotSpec::new(
-            "Figure 18: feet y",
+            "Figure 18: feet y (first 18 s)",
             "t (s)",
             vec![Panel::new("height above ground (m)")],
         ),
+        PLOT_WINDOW_S,
     )?;
-    out.figure(
+    out.figure_window(
         "fig22",
         &height,
         &PlotSpec::new(
-            "Figure 22: body height",
+            "Figure 22: body height (first 18 s, as the paper's)",
             "t (s)",
             vec![Panel::new("hip height (m)")],
         ),
+        PLOT_WINDOW_S,
     )?;
-    out.figure(
+    out.figure_window(
         "fig23",
         &posture,
         &PlotSpec::new(
-            "Figure 23: body posture (the -pi/20 line: the posture guardian's threshold)",
+            "Figure 23: body posture, first 18 s (the -pi/20 line: the posture guardian's threshold)",
             "t (s)",
             vec![Panel::new("posture (rad, positive leaning back)")
                 .series(&["posture_rad"])
                 .reference_line(-threshold, "-pi/20")],
         ),
+        PLOT_WINDOW_S,
     )?;
     // Figures 19-21, learned side: the commands issued over one gait period in the middle of
     // the walk, beside the ideal gait and the CPG's own output.
