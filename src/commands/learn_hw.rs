@@ -60,8 +60,13 @@ pub fn run(args: LearnArgs, quiet: bool) -> Result<ExitCode> {
         bail!("--hw needs --from CHECKPOINT: the robot learns from a controller trained in simulation (section 4.3)");
     };
     let checkpoint = load_checkpoint(from)?;
-    let mut scenario = scenario_for(&checkpoint, args.common.scenario.as_deref())?;
-    scenario.bang_bang.enabled = true;
+    // The bang-bang controller on (a checkpoint from the hardware phase has it already).
+    let scenario = scenario_for(&checkpoint, args.common.scenario.as_deref())?;
+    let scenario = if checkpoint.stage == Stage::LearnedHardware {
+        scenario
+    } else {
+        scenario.for_hardware_phase()
+    };
     let seed = args.common.seed.unwrap_or(checkpoint.seed);
     let out = OutDir::prepare(args.common.out.as_deref(), "learn-hw", &scenario.name, seed)?;
     out.scenario(&scenario, seed)?;

@@ -3,6 +3,12 @@
 //! simulated-time limit is reached. Its statistics are the learning curve of Figure 13 and
 //! the posture intervention frequency of Figure 24.
 //!
+//! With `learning.confirm_without_learning` (our option; the paper stops at the first 80 s
+//! walk), a target walk made while learning is followed at once by a walk with learning off
+//! and sigma 0, and learning ends only when that one reaches the target too: a walk made
+//! while the CPG was still adapting to the guardians' corrections can rely on that
+//! adaptation, and the frozen controller then falls.
+//!
 //! A walk counts as the target walk only if it lasted the target time without failure and
 //! went at least half the distance the step-length command asked for, by encoder odometry:
 //! standing still for 80 s is not walking (an untrained CPG does exactly that).
@@ -32,6 +38,9 @@ pub struct EpisodeRow {
     /// Forward travel from the encoders (see `EpisodeSummary::odometry_m`).
     #[serde(default)]
     pub odometry_m: f64,
+    /// A confirmation walk with learning off (`learning.confirm_without_learning`).
+    #[serde(default)]
+    pub frozen: bool,
 }
 
 /// Where a learning run stands; saved in checkpoints so a run resumes where it stopped.
@@ -60,14 +69,21 @@ impl Progress {
         }
     }
 
-    /// Add an episode's outcome.
-    pub fn record(&mut self, e: &EpisodeSummary, target_walk_s: f64) {
+    /// Add an episode's outcome; returns whether it was a target walk. `accept`: a target
+    /// walk ends learning (otherwise a confirmation must follow, see `learn`).
+    pub fn record(
+        &mut self,
+        e: &EpisodeSummary,
+        target_walk_s: f64,
+        accept: bool,
+        frozen: bool,
+    ) -> bool {
         self.episodes += 1;
         self.walking_s += e.walk_s;
         self.dead_s += e.dead_time_s;
         self.longest_walk_s = self.longest_walk_s.max(e.walk_s);
         let reached = e.completed() && e.walked() && e.walk_s >= target_walk_s - 1e-6;
-        if reached && !self.learned {
+        if reached && accept && !self.learned {
             self.learned = true;
             self.walking_s_to_learn = Some(self.walking_s);
         }
@@ -83,7 +99,9 @@ impl Progress {
             obstacle_hits: e.obstacle_hits,
             dead_time_s: e.dead_time_s,
             odometry_m: e.odometry_m,
+            frozen,
         });
+        reached
     }
 }
 
@@ -124,10 +142,31 @@ pub fn learn<R: Robot + ?Sized>(
 ) -> Result<(), ControlError> {
     controller.set_mode(Mode::learning());
     let schedule = learning_schedule(scenario);
+    let target = scenario.learning.target_walk_s;
+    let confirm = scenario.learning.confirm_without_learning;
     while !progress.learned && progress.walking_s < max_walking_s {
-        let seed = episode_seed(seed, progress.episodes);
-        let summary = run_episode(robot, controller, &schedule, seed, &mut |_, _| {})?;
-        progress.record(&summary, scenario.learning.target_walk_s);
+        let summary = run_episode(
+            robot,
+            controller,
+            &schedule,
+            episode_seed(seed, progress.episodes),
+            &mut |_, _| {},
+        )?;
+        let reached = progress.record(&summary, target, !confirm, false);
+        if confirm && reached {
+            // The walk was made while learning; it counts only if the controller, frozen,
+            // walks the target too.
+            controller.set_mode(Mode::evaluation());
+            let check = run_episode(
+                robot,
+                controller,
+                &schedule,
+                episode_seed(seed, progress.episodes),
+                &mut |_, _| {},
+            );
+            controller.set_mode(Mode::learning());
+            progress.record(&check?, target, true, true);
+        }
         if after_episode(progress, controller)? == Flow::Stop {
             break;
         }
@@ -156,18 +195,33 @@ mod tests {
     #[test]
     fn progress_averages_the_last_episodes_and_notices_the_target() {
         let mut p = Progress::default();
-        p.record(&summary(2.0, Some(FailureReason::Posture)), 80.0);
-        p.record(&summary(4.0, Some(FailureReason::Height)), 80.0);
+        p.record(
+            &summary(2.0, Some(FailureReason::Posture)),
+            80.0,
+            true,
+            false,
+        );
+        p.record(
+            &summary(4.0, Some(FailureReason::Height)),
+            80.0,
+            true,
+            false,
+        );
         assert_eq!(p.average_walk_s(1), 4.0);
         assert_eq!(p.average_walk_s(10), 3.0);
         assert!(!p.learned);
         let mut stood = summary(80.0, None);
         stood.odometry_m = 0.01;
-        p.record(&stood, 80.0);
+        p.record(&stood, 80.0, true, false);
         assert!(!p.learned, "80 s standing still is not a walk");
-        p.record(&summary(80.0, None), 80.0);
+        assert!(
+            p.record(&summary(80.0, None), 80.0, false, false),
+            "a target walk"
+        );
+        assert!(!p.learned, "not accepted without its confirmation");
+        p.record(&summary(80.0, None), 80.0, true, true);
         assert!(p.learned);
-        assert_eq!(p.walking_s_to_learn, Some(166.0));
+        assert_eq!(p.walking_s_to_learn, Some(246.0));
         assert_eq!(p.rows[0].posture_fraction, 0.25);
         assert_eq!(p.longest_walk_s, 80.0);
     }

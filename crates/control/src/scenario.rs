@@ -128,6 +128,9 @@ pub struct StepParams {
     /// Obstacle length = `obstacle_length_per_step` x S + `obstacle_length_offset_m`.
     pub obstacle_length_per_step: f64,
     pub obstacle_length_offset_m: f64,
+    /// No obstacles while they would be shorter than this (small step-length commands).
+    #[serde(default)]
+    pub min_obstacle_length_m: f64,
 }
 
 /// The energy constraint (section 3.2).
@@ -249,6 +252,9 @@ pub struct LearningParams {
     pub average_episodes: usize,
     /// Checkpoint every this much simulated time.
     pub checkpoint_every_sim_s: f64,
+    /// A target walk made while learning must be confirmed by one with learning off.
+    #[serde(default)]
+    pub confirm_without_learning: bool,
 }
 
 /// A whole scenario.
@@ -297,6 +303,14 @@ impl Scenario {
     pub fn paper() -> Scenario {
         Scenario::from_json(PAPER_LABEL, PAPER_JSON)
             .expect("the embedded paper scenario is valid (a test checks it)")
+    }
+
+    /// This scenario as the hardware phase runs it (section 4.3): the bang-bang posture
+    /// controller switched on.
+    pub fn for_hardware_phase(&self) -> Scenario {
+        let mut s = self.clone();
+        s.bang_bang.enabled = true;
+        s
     }
 
     /// The embedded hardware-emulator scenario.
@@ -399,6 +413,13 @@ impl Scenario {
         c.within(
             "obstacle_length_offset_m",
             self.step.obstacle_length_offset_m,
+            0.0,
+            0.2,
+            "m",
+        )?;
+        c.within(
+            "min_obstacle_length_m",
+            self.step.min_obstacle_length_m,
             0.0,
             0.2,
             "m",

@@ -103,7 +103,8 @@ fn obstacles_sit_between_the_footholds_and_move_at_the_desired_speed() {
     let s = Scenario::paper();
     let mut g = StepGuardian::new(&s.step);
     let ctx = context(0.0, 0.85);
-    // The pattern is anchored on the supporting (right) foot, here under the hip: a gap centre.
+    // The pattern is anchored on the free (left) foot as its swing begins, here under the hip:
+    // a gap centre.
     g.anchor_on_support(&ctx);
     let length = g.obstacle_length_m(0.1);
     assert!((length - s.step.obstacle_length_per_step * 0.1).abs() < 1e-12);

@@ -128,3 +128,33 @@ fn a_checkpoint_of_another_version_or_damaged_is_refused() {
     let mut other = Controller::new(&resized, 1).unwrap();
     assert!(other.load(&c.save()).is_err());
 }
+
+/// The hardware phase's architecture (bang-bang controller on, confirmation walks) saves
+/// and resumes exactly too.
+#[test]
+fn the_hardware_phase_architecture_resumes_exactly() {
+    let s = scenario().for_hardware_phase();
+    let seed = 5;
+    let mut sim = Simulator::new(s.robot.clone(), s.sim.clone(), seed).unwrap();
+    let (pretrained, _) = pretrain(&s, &mut sim, seed, &mut |_, _| {}).unwrap();
+    let mut a = Controller::new(&s, seed).unwrap();
+    a.load(&pretrained).unwrap();
+    let mut progress = Progress::default();
+    learn_for(&s, &mut a, &mut progress, seed, 3);
+    let saved = Checkpoint::new(
+        Stage::LearnedHardware,
+        &s,
+        seed,
+        a.save(),
+        progress.clone(),
+        None,
+    );
+    let back = Checkpoint::from_json("hw", &saved.to_json()).unwrap();
+    let mut b = Controller::new(&back.scenario, back.seed).unwrap();
+    b.load(&back.controller).unwrap();
+    let (mut pa, mut pb) = (progress.clone(), back.progress.clone());
+    learn_for(&s, &mut a, &mut pa, seed, 2);
+    learn_for(&back.scenario, &mut b, &mut pb, seed, 2);
+    assert_eq!(pa, pb);
+    assert_eq!(a.save(), b.save());
+}

@@ -10,15 +10,20 @@
 //! length." So, relative to the hip, a pattern repeating every S (one obstacle and one gap)
 //! moves backwards at the desired walking speed 2S/T (the speed at which the ideal gait's
 //! supporting foot moves back under the hip). Interpretation of where the obstacles are: on
-//! the ground where the robot stands, so each time the gait clock changes the supporting
-//! leg, the pattern is anchored with a gap centred on that foot's position as the encoders
-//! give it, and then moves back at the desired speed. A step of about S lands in the next
-//! gap; a shorter or longer one, or a foot dragged through the swing, meets an obstacle. (An
-//! earlier version anchored the gaps on the ideal gait's footholds instead; the learned gaits
-//! place their feet a few centimetres behind those, as the paper's hardware did, Figures
-//! 15-16, and then hit obstacles on three steps in four without dragging a foot.) A hit is
+//! the ground, starting from the foot that is about to swing. Each time the gait clock
+//! starts a swing, the pattern is anchored with a gap centred on that foot's position as the
+//! encoders give it, and then moves back with the ground at the desired speed. The swinging
+//! foot passes over two obstacles, half a step and a step and a half ahead, and lands in the
+//! gap two steps ahead of where it left (a stride of 2S relative to the ground); a foot that
+//! drags, or a stride far from 2S, meets an obstacle. (Anchoring on the ideal gait's
+//! footholds, or on the supporting foot, put the learned gaits' trailing foot inside an
+//! obstacle at lift-off: they stand with their feet further apart than S, as the paper's
+//! hardware did, Figures 15-16.) A hit is
 //! counted once, when the free foot's sole point (from encoders) enters an obstacle below
-//! its top; the free foot is the leg the gait clock has in swing.
+//! its top; the free foot is the leg the gait clock has in swing. While the step-length
+//! command is small (the ramps of section 4.2) the obstacles, whose length is a fraction of
+//! S, would shrink to millimetres and a standing foot would "hit" them; obstacles shorter
+//! than `step.min_obstacle_length_m` are not put on the ground.
 
 use crate::context::StepContext;
 use crate::error::ControlError;
@@ -31,7 +36,7 @@ pub struct StepGuardian {
     params: StepParams,
     inside: bool,
     hits: u64,
-    /// The supporting leg when the pattern was anchored, where its foot was, and when.
+    /// The swinging leg the pattern was anchored on, where its foot was, and when.
     anchor: Option<(Leg, f64, f64)>,
 }
 
@@ -56,7 +61,11 @@ impl StepGuardian {
     pub fn in_obstacle(&self, ctx: &StepContext, x_m: f64, y_m: f64) -> bool {
         let s = ctx.step_length_m.abs();
         let length = self.obstacle_length_m(s);
-        if s < 1e-6 || length <= 0.0 || y_m >= self.params.obstacle_height_m {
+        if s < 1e-6
+            || length < self.params.min_obstacle_length_m
+            || length <= 0.0
+            || y_m >= self.params.obstacle_height_m
+        {
             return false;
         }
         let foothold_x = match self.anchor {
@@ -76,14 +85,12 @@ impl StepGuardian {
         (d - s / 2.0).abs() < length / 2.0
     }
 
-    /// Re-anchor the pattern on the supporting foot when the supporting leg changes.
+    /// Re-anchor the pattern on the free foot when a swing begins (the gait clock has
+    /// changed the supporting leg): the foot leaves from a gap.
     pub fn anchor_on_support(&mut self, ctx: &StepContext) {
-        if self.anchor.map(|(leg, _, _)| leg) != Some(ctx.support_leg) {
-            self.anchor = Some((
-                ctx.support_leg,
-                ctx.sensors.feet[ctx.support_leg.index()].x_m,
-                ctx.time_s,
-            ));
+        let free = ctx.support_leg.other();
+        if self.anchor.map(|(leg, _, _)| leg) != Some(free) {
+            self.anchor = Some((free, ctx.sensors.feet[free.index()].x_m, ctx.time_s));
         }
     }
 
