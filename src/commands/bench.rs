@@ -21,7 +21,7 @@ pub fn run(args: BenchArgs, quiet: bool) -> Result<ExitCode> {
     let mut runs = Vec::new();
     for &s in &args.seeds {
         runs.push(learn_once(
-            "paper",
+            &scenario.name,
             &scenario,
             true,
             s,
