@@ -151,6 +151,10 @@ pub struct EvalArgs {
     /// Draw no pictures (chronophotograph, GIF).
     #[arg(long)]
     pub no_pictures: bool,
+    /// Keep learning during the walks (the CPG goes on adapting, as a robot's controller
+    /// may in service); the checkpoint file is not changed. Default: learning off, sigma 0.
+    #[arg(long)]
+    pub keep_learning: bool,
 }
 
 #[derive(Args, Debug)]

@@ -214,7 +214,11 @@ pub fn run(args: EvalArgs, quiet: bool) -> Result<ExitCode> {
     // The controller is the checkpoint's: its architecture and the robot model it believes in.
     let mut controller = Controller::new(&checkpoint.scenario, checkpoint.seed)?;
     controller.load(&checkpoint.controller)?;
-    controller.set_mode(Mode::evaluation());
+    controller.set_mode(if args.keep_learning {
+        Mode::learning()
+    } else {
+        Mode::evaluation()
+    });
     let sim = Simulator::new(scenario.robot.clone(), scenario.sim.clone(), seed)?;
     let mut robot = RecordingSim::new(sim, 10);
     let g = &checkpoint.scenario.gait;
@@ -418,6 +422,7 @@ pub fn run(args: EvalArgs, quiet: bool) -> Result<ExitCode> {
         "walks_s": walks,
         "average_walk_s": average_walk,
         "command": "eval",
+        "keep_learning": args.keep_learning,
         "checkpoint": args.checkpoint.display().to_string(),
         "seed": seed,
         "duration_s": args.duration,

@@ -199,7 +199,11 @@ pub fn eval(args: EvalArgs, checkpoint: Checkpoint, quiet: bool) -> Result<ExitC
     )?;
     let mut controller = Controller::new(&checkpoint.scenario, checkpoint.seed)?;
     controller.load(&checkpoint.controller)?;
-    controller.set_mode(Mode::evaluation());
+    controller.set_mode(if args.keep_learning {
+        Mode::learning()
+    } else {
+        Mode::evaluation()
+    });
     let g = &checkpoint.scenario.gait;
     let schedule = Schedule {
         duration_s: args.duration,
@@ -269,6 +273,7 @@ pub fn eval(args: EvalArgs, checkpoint: Checkpoint, quiet: bool) -> Result<ExitC
         "summary.json",
         &json!({
             "command": "eval",
+        "keep_learning": args.keep_learning,
             "robot": port.display().to_string(),
             "episodes": walks.len(),
             "walk_seconds": walks.iter().map(|w| w.walk_s).collect::<Vec<_>>(),
