@@ -375,6 +375,7 @@ fn emulate_and_walk_over_a_pseudo_terminal() {
         ],
     );
     let _ = emulator.kill();
+    let _ = emulator.wait();
     assert!(
         matches!(o.status.code(), Some(0) | Some(1)),
         "{}",
