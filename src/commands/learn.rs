@@ -175,7 +175,7 @@ pub fn run(args: LearnArgs, quiet: bool) -> Result<ExitCode> {
     if !quiet {
         if progress.learned {
             eprintln!(
-                "learned: a {:.0} s walk after {:.3} simulated hours ({} episodes), {wall:.1} s wall; outputs in {}",
+                "learned: one walk of {:.0} s after {:.3} simulated hours ({} episodes), {wall:.1} s wall; outputs in {}",
                 scenario.learning.target_walk_s,
                 progress.walking_s_to_learn.unwrap_or(0.0) / 3600.0,
                 progress.episodes,
