@@ -23,7 +23,7 @@ use crate::guardians::{
 };
 use crate::scenario::{ExplorationKind, GuardianLearning, Scenario};
 use biped_learn::{Exploration, ExplorationRule, SrvParams, SsrParams};
-use biped_robot::{FailureReason, Leg, Readings, RobotParams, Sensors, LEG_JOINTS};
+use biped_robot::{FailureReason, Leg, Sensors, LEG_JOINTS};
 use serde::{Deserialize, Serialize};
 
 /// What learns in the current phase of a run.
@@ -75,7 +75,6 @@ pub struct Registered {
     pub guardian: Box<dyn Guardian>,
     pub critic_weight: f64,
     acted: bool,
-    interventions: u64,
 }
 
 /// What happened in one control period, for figures and statistics.
@@ -97,7 +96,6 @@ pub struct StepRecord {
 
 /// The learning architecture.
 pub struct Controller {
-    pub robot: RobotParams,
     pub cpg: Cpg,
     pub guardians: Vec<Registered>,
     pub exploration: ExplorationRule,
@@ -112,6 +110,8 @@ pub struct Controller {
     previous_guarded: bool,
     obstacle_hit: bool,
     last_record: Option<StepRecord>,
+    /// Reused every period for the guardians' proposals.
+    proposals: Vec<Proposal>,
 }
 
 /// Build the exploration rule a scenario asks for.
@@ -140,7 +140,6 @@ impl Controller {
     pub fn new(s: &Scenario, seed: u64) -> Result<Controller, ControlError> {
         let cpg = Cpg::new(&s.cpg.size, s.cpg.phase_shifts, s.cpg.alpha)?;
         let mut c = Controller {
-            robot: s.robot.clone(),
             cpg,
             guardians: Vec::new(),
             exploration: exploration_rule(s)?,
@@ -162,6 +161,7 @@ impl Controller {
             previous_guarded: false,
             obstacle_hit: false,
             last_record: None,
+            proposals: Vec::new(),
         };
         if s.posture.enabled {
             c.register(
@@ -199,7 +199,6 @@ impl Controller {
             guardian,
             critic_weight,
             acted: false,
-            interventions: 0,
         });
     }
 
@@ -210,22 +209,6 @@ impl Controller {
             .iter()
             .position(|g| g.guardian.name() == name)?;
         Some(self.guardians.remove(i).guardian)
-    }
-
-    /// The registered guardian of this name.
-    pub fn guardian(&self, name: &str) -> Option<&dyn Guardian> {
-        self.guardians
-            .iter()
-            .find(|g| g.guardian.name() == name)
-            .map(|g| g.guardian.as_ref())
-    }
-
-    /// Control periods in which the named guardian intervened, since the controller was made.
-    pub fn interventions(&self, name: &str) -> u64 {
-        self.guardians
-            .iter()
-            .find(|g| g.guardian.name() == name)
-            .map_or(0, |g| g.interventions)
     }
 
     pub fn set_mode(&mut self, mode: Mode) {
@@ -268,9 +251,9 @@ impl Controller {
         }
     }
 
-    /// Start an episode from the readings of a robot standing with `targets_rad`.
-    pub fn begin_episode(&mut self, readings: &Readings, targets_rad: &[f64; LEG_JOINTS]) {
-        let sensors = Sensors::from_counts(&self.robot, &readings.encoder_counts);
+    /// Start an episode from the sensors of a robot standing with `targets_rad`.
+    pub fn begin_episode(&mut self, sensors: &Sensors, targets_rad: &[f64; LEG_JOINTS]) {
+        let sensors = *sensors;
         self.history = PostureHistory::new(sensors.posture_rad);
         let ctx = self.context(sensors, 0.0, 0.0, 0.0, 0.0);
         for g in &mut self.guardians {
@@ -342,27 +325,28 @@ impl Controller {
         Ok((total, r_hat))
     }
 
-    /// One control period: read, judge, learn, act. Returns the joint targets to send.
+    /// One control period: read (the sensors computed from the readings, and the energy
+    /// drawn in the last period), judge, learn, act. Returns the joint targets to send.
     pub fn step(
         &mut self,
-        readings: &Readings,
+        sensors: &Sensors,
+        energy_j: f64,
         time_s: f64,
         phase: f64,
         step_length_m: f64,
     ) -> Result<[f64; LEG_JOINTS], ControlError> {
-        let sensors = Sensors::from_counts(&self.robot, &readings.encoder_counts);
         self.history.push(sensors.posture_rad);
-        let mut ctx = self.context(sensors, time_s, phase, step_length_m, readings.energy_j);
+        let mut ctx = self.context(*sensors, time_s, phase, step_length_m, energy_j);
         let (total, r_hat) = self.judge_and_learn(&ctx, None)?;
         ctx.cpg_rad = self.cpg.output(phase, self.period_s, step_length_m)?;
-        let mut proposals: Vec<Proposal> = Vec::with_capacity(self.guardians.len());
+        let mut proposals = std::mem::take(&mut self.proposals);
+        proposals.clear();
         let mut posture_acting = false;
         let mut guarded = false;
         for g in &mut self.guardians {
             let p = g.guardian.act(&ctx)?;
             g.acted = p.is_some();
             if let Some(p) = p {
-                g.interventions += 1;
                 guarded = true;
                 if g.guardian.name() == "posture" {
                     posture_acting = true;
@@ -371,6 +355,7 @@ impl Controller {
             }
         }
         let mu = mean_action(&ctx.cpg_rad, &proposals);
+        self.proposals = proposals;
         let sigma = self.sigma_rad();
         let (y, targets) = self.actor.act(&mu, sigma, &self.limits_rad)?;
         self.previous_action = Some(y);
@@ -394,32 +379,28 @@ impl Controller {
         self.last_record.as_ref()
     }
 
-    /// The episode failed at these readings: the terminal critique and the last update.
+    /// The episode failed with these sensors (none when the simulation diverged): the
+    /// terminal critique and the last update.
     pub fn fail(
         &mut self,
-        readings: Option<&Readings>,
+        sensors: Option<&Sensors>,
+        energy_j: f64,
         time_s: f64,
         phase: f64,
         step_length_m: f64,
         failure: FailureReason,
     ) -> Result<(), ControlError> {
-        let sensors = match readings {
-            Some(r) => Sensors::from_counts(&self.robot, &r.encoder_counts),
+        let sensors = match sensors {
+            Some(s) => *s,
             None => self
                 .last_record
                 .map(|r| r.ctx.sensors)
                 .ok_or_else(|| ControlError::Scenario("failure before the first step".into()))?,
         };
-        let energy = readings.map_or(0.0, |r| r.energy_j);
-        let ctx = self.context(sensors, time_s, phase, step_length_m, energy);
+        let ctx = self.context(sensors, time_s, phase, step_length_m, energy_j);
         self.judge_and_learn(&ctx, Some(failure))?;
         self.previous_action = None;
         Ok(())
-    }
-
-    /// Every CMAC weight is finite (a cheap health check for tests and checkpoints).
-    pub fn weights_finite(&self) -> bool {
-        self.cpg.cmac.weights().iter().all(|w| w.is_finite())
     }
 }
 
@@ -431,7 +412,6 @@ pub struct ControllerState {
     pub guardians: std::collections::BTreeMap<String, serde_json::Value>,
     pub exploration: ExplorationRule,
     pub gaussian: biped_learn::GaussianUnit,
-    pub interventions: std::collections::BTreeMap<String, u64>,
 }
 
 impl Controller {
@@ -445,11 +425,6 @@ impl Controller {
                 .collect(),
             exploration: self.exploration.clone(),
             gaussian: self.actor.gaussian.clone(),
-            interventions: self
-                .guardians
-                .iter()
-                .map(|g| (g.guardian.name().to_string(), g.interventions))
-                .collect(),
         }
     }
 
@@ -467,11 +442,6 @@ impl Controller {
             if let Some(v) = state.guardians.get(g.guardian.name()) {
                 g.guardian.load(v)?;
             }
-            g.interventions = state
-                .interventions
-                .get(g.guardian.name())
-                .copied()
-                .unwrap_or(0);
         }
         self.exploration = state.exploration.clone();
         self.actor.gaussian = state.gaussian.clone();

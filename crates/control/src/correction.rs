@@ -114,11 +114,6 @@ impl CorrectionCmac {
         Ok(proposal)
     }
 
-    /// The last correction proposed (for the teachers of pre-training).
-    pub fn last_correction(&self) -> Option<[f64; MAX_CORRECTED_JOINTS]> {
-        self.pending.as_ref().map(|p| p.correction_rad)
-    }
-
     /// Eq. (1) on the last proposal: move the correction towards (y - cpg) by alpha r_hat.
     pub fn learn(
         &mut self,

@@ -87,8 +87,8 @@ pub fn run_episode<R: Robot + ?Sized>(
     let reset = robot.reset(Some(seed))?;
     let mut readings = reset.readings;
     let params = robot.params().clone();
-    let standing = Sensors::from_counts(&params, &readings.encoder_counts).joints_rad;
-    controller.begin_episode(&readings, &standing);
+    let mut last_sensors = Sensors::from_counts(&params, &readings.encoder_counts);
+    controller.begin_episode(&last_sensors, &last_sensors.joints_rad);
     let dt = robot.control_period_s();
     let mut summary = EpisodeSummary {
         walk_s: 0.0,
@@ -101,7 +101,6 @@ pub fn run_episode<R: Robot + ?Sized>(
         odometry_m: 0.0,
         desired_distance_m: 0.0,
     };
-    let mut last_sensors = Sensors::from_counts(&params, &readings.encoder_counts);
     let mut k: u64 = 0;
     loop {
         let t = k as f64 * dt;
@@ -111,7 +110,7 @@ pub fn run_episode<R: Robot + ?Sized>(
         }
         let s = schedule.step_length_at(t);
         let phase = schedule.phase_at(t);
-        let targets = controller.step(&readings, t, phase, s)?;
+        let targets = controller.step(&last_sensors, readings.energy_j, t, phase, s)?;
         if let Some(record) = controller.last_record() {
             summary.posture_periods += record.posture_acting as u64;
             summary.obstacle_hits += record.obstacle_hit as u64;
@@ -140,7 +139,8 @@ pub fn run_episode<R: Robot + ?Sized>(
         }
         if let Some(failure) = failure {
             controller.fail(
-                next.as_ref(),
+                next.as_ref().map(|_| &last_sensors),
+                next.as_ref().map_or(0.0, |r| r.energy_j),
                 t_next,
                 schedule.phase_at(t_next),
                 schedule.step_length_at(t_next),

@@ -5,7 +5,7 @@
 use biped_control::context::StepContext;
 use biped_control::guardians::{BangBangGuardian, HeightGuardian, PostureGuardian, StepGuardian};
 use biped_control::{ControlError, Controller, Guardian, Scenario};
-use biped_robot::{FailureReason, FootPose, Leg, Readings, Sensors, Status};
+use biped_robot::{FailureReason, FootPose, Leg, Sensors};
 
 fn context(posture_rad: f64, height_m: f64) -> StepContext {
     let foot = FootPose {
@@ -174,15 +174,9 @@ fn the_total_critic_is_the_weighted_average_of_the_critics() {
     c.register(Box::new(Fixed("a", -1.0)), 3.0);
     c.register(Box::new(Fixed("b", 0.5)), 1.0);
     c.register(Box::new(Fixed("silent", 100.0)), 0.0);
-    let readings = Readings {
-        time_s: 0.0,
-        encoder_counts: [0; 8],
-        motor_current_a: [0.0; 6],
-        energy_j: 0.0,
-        status: Status::default(),
-    };
-    c.begin_episode(&readings, &[0.0; 6]);
-    c.step(&readings, 0.0, 0.0, 0.0).unwrap();
+    let sensors = context(0.0, 0.85).sensors;
+    c.begin_episode(&sensors, &[0.0; 6]);
+    c.step(&sensors, 0.0, 0.0, 0.0, 0.0).unwrap();
     let total = c.last_record().unwrap().total_critic;
     assert!(
         (total - (3.0 * -1.0 + 1.0 * 0.5) / 4.0).abs() < 1e-12,

@@ -61,10 +61,6 @@ impl BangBangGuardian {
             acting: false,
         })
     }
-
-    pub fn actor(&self) -> &CorrectionCmac {
-        &self.actor
-    }
 }
 
 impl Guardian for BangBangGuardian {

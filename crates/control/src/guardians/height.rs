@@ -48,11 +48,6 @@ impl HeightGuardian {
         })
     }
 
-    /// The running average the band is centred on.
-    pub fn target_height_m(&self) -> f64 {
-        self.average_m
-    }
-
     /// How far the height is outside the band (negative inside).
     fn excess_m(&self, ctx: &StepContext) -> f64 {
         (ctx.sensors.body_height_m - self.average_m).abs() - self.params.band_m

@@ -64,14 +64,6 @@ impl PostureGuardian {
     pub fn violated(&self, ctx: &StepContext) -> bool {
         ctx.sensors.posture_rad.abs() > self.params.threshold_rad
     }
-
-    pub fn actor(&self) -> &CorrectionCmac {
-        &self.actor
-    }
-
-    pub fn critic(&self) -> &TdCritic {
-        &self.critic
-    }
 }
 
 impl Guardian for PostureGuardian {
