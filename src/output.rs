@@ -86,10 +86,6 @@ impl OutDir {
     /// `name.csv` and its plot `name.png`. A missing font only costs the plot its text (the
     /// CSV is the data); the warning is printed once per plot.
     pub fn figure(&self, name: &str, table: &Table, spec: &PlotSpec) -> Result<()> {
-        self.csv(&format!("{name}.csv"), table)?;
-        if let Some(warning) = plot_table(self.file(&format!("{name}.png")), table, spec)? {
-            eprintln!("warning: {name}.png has no text: {warning}");
-        }
-        Ok(())
+        self.figure_window(name, table, spec, f64::INFINITY)
     }
 }

@@ -50,7 +50,7 @@ impl RecordingSim {
 
     fn record(&mut self) {
         let truth = self.sim.ground_truth();
-        if self.steps % self.skeleton_every == 0 {
+        if self.skeleton_every != usize::MAX && self.steps % self.skeleton_every == 0 {
             self.skeletons.push((truth.time_s, self.sim.skeleton()));
         }
         self.truths.push(truth);
@@ -220,7 +220,8 @@ pub fn run(args: EvalArgs, quiet: bool) -> Result<ExitCode> {
         Mode::evaluation()
     });
     let sim = Simulator::new(scenario.robot.clone(), scenario.sim.clone(), seed)?;
-    let mut robot = RecordingSim::new(sim, 10);
+    // A skeleton every 0.1 s for the pictures; none when there are no pictures to draw.
+    let mut robot = RecordingSim::new(sim, if args.no_pictures { usize::MAX } else { 10 });
     let g = &checkpoint.scenario.gait;
     let schedule = Schedule {
         duration_s: args.duration,
