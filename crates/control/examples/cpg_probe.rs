@@ -29,6 +29,28 @@ fn main() {
     let r = cpg
         .pretrain(&s.robot, s.gait.step_height_m, &s.pretrain, 1, &mut |_| {})
         .unwrap();
+    // Each leg's stance-phase mean knee error against the ideal gait at the scenario's S.
+    let mut knee = [0.0f64; 2];
+    for i in 0..50 {
+        let u = i as f64 / 100.0;
+        for (leg, phase) in [(0usize, u), (1, u + 0.5)] {
+            let a = cpg
+                .peek(phase, s.gait.period_s, s.gait.step_length_m)
+                .unwrap();
+            let b = biped_control::gait::ideal_joints(
+                &s.robot,
+                phase,
+                s.gait.step_length_m,
+                s.gait.step_height_m,
+            )
+            .unwrap();
+            knee[leg] += (a[3 * leg + 1] - b[3 * leg + 1]) / 50.0;
+        }
+    }
+    println!(
+        "stance knee error (CPG - ideal): right {:.3} rad, left {:.3} rad",
+        knee[0], knee[1]
+    );
     let mut sim = Simulator::new(s.robot.clone(), s.sim.clone(), 1).unwrap();
     sim.reset(Some(1)).unwrap();
     let dt = s.robot.control_period_s;

@@ -181,31 +181,37 @@ impl Cpg {
         let mut samples = 0u64;
         let mut last_sq = 0.0;
         let mut last_count = 0usize;
+        // Every (step length, period, phase sample) of the grid, visited in a fresh random
+        // order each epoch: LMS in a fixed order fits the samples it sees last best (in
+        // phase order, the second half of the period: the left leg's stance).
+        let mut order: Vec<(usize, usize, usize)> = (0..n)
+            .flat_map(|i| {
+                (0..n).flat_map(move |j| (0..p.cpg_phase_samples).map(move |k| (i, j, k)))
+            })
+            .collect();
         for epoch in 0..p.cpg_epochs {
             let final_epoch = epoch + 1 == p.cpg_epochs;
-            for i in 0..n {
-                for j in 0..n {
-                    let s = lerp(p.cpg_step_lengths_m, i);
-                    let t = lerp(p.cpg_periods_s, j);
-                    for k in 0..p.cpg_phase_samples {
-                        // Jitter within each phase sample so the whole period is covered.
-                        let phase =
-                            (k as f64 + rng.random_range(0.0..1.0)) / p.cpg_phase_samples as f64;
-                        let target = ideal_joints(robot, phase, s, step_height_m)
-                            .map_err(|e| ControlError::Gait(e.to_string()))?;
-                        if final_epoch {
-                            let out = self.peek(phase, t, s)?;
-                            last_sq += out
-                                .iter()
-                                .zip(&target)
-                                .map(|(a, b)| (a - b).powi(2))
-                                .sum::<f64>();
-                            last_count += LEG_JOINTS;
-                        }
-                        self.cmac.lms(&[phase, t, s], &target, p.cpg_alpha)?;
-                        samples += 1;
-                    }
+            for m in (1..order.len()).rev() {
+                order.swap(m, rng.random_range(0..=m));
+            }
+            for &(i, j, k) in &order {
+                let s = lerp(p.cpg_step_lengths_m, i);
+                let t = lerp(p.cpg_periods_s, j);
+                // Jitter within each phase sample so the whole period is covered.
+                let phase = (k as f64 + rng.random_range(0.0..1.0)) / p.cpg_phase_samples as f64;
+                let target = ideal_joints(robot, phase, s, step_height_m)
+                    .map_err(|e| ControlError::Gait(e.to_string()))?;
+                if final_epoch {
+                    let out = self.peek(phase, t, s)?;
+                    last_sq += out
+                        .iter()
+                        .zip(&target)
+                        .map(|(a, b)| (a - b).powi(2))
+                        .sum::<f64>();
+                    last_count += LEG_JOINTS;
                 }
+                self.cmac.lms(&[phase, t, s], &target, p.cpg_alpha)?;
+                samples += 1;
             }
             progress((epoch + 1) as f64 / p.cpg_epochs as f64);
         }
