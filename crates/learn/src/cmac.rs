@@ -1598,10 +1598,11 @@ mod tests {
         (initial, rms(&cmac, &mut rng))
     }
 
-    /// Default (Albus, diagonal) shifts: 10 000 samples at alpha = 0.1 give RMS ≈ 0.047.
+    /// Default (Albus, diagonal) shifts: 10 000 samples at alpha = 0.1 give RMS 0.048.
     #[test]
     fn lms_learns_sin_cos_default_shifts() {
         let (initial, trained) = sin_cos_rms(None, 0.1, 10_000);
+        eprintln!("sin x cos y, 20 x 20 cells, 8 layers, 10 000 LMS samples: RMS {trained:.4} (from {initial:.4})");
         assert!(initial > 0.3, "initial {initial}");
         assert!(trained < 0.05, "trained RMS error {trained}");
     }
