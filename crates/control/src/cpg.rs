@@ -6,11 +6,21 @@
 //! The phase input's layer shifts (`cpg.phase_shifts`): 10 cells cannot be tiled by boxes of
 //! 4 cells, so each layer has one short box at the seam. With the paper's rule of shifting
 //! layer i by i cells, all four short boxes fall in the second half of the period, the left
-//! leg's stance: the pre-trained CPG then represents the two legs differently (measured: its
-//! stance knee is 0.057 rad too bent on the right, 0.016 on the left) and the gait it
-//! produces walks open loop only at one exact ankle offset (examples/cpg_probe.rs). `balanced`
-//! spreads the short boxes evenly round the period, the paper's "irregular shifting
-//! distances", and the two legs are represented alike.
+//! leg's stance, so the two legs are not represented alike (with 12 cells, a multiple of the
+//! 4 layers, a half-period shift maps the layers onto one another). Measured with
+//! examples/cpg_probe.rs, the pre-trained 10-cell CPG's gait, driven open loop (no guardians,
+//! a constant ankle offset), walks 120 s at one of the offsets 0, 0.02, 0.03, 0.04 and
+//! 0.05 rad (0.03), the 12-cell one at four (all but 0). `balanced` spreads the short boxes
+//! evenly round the period, the paper's "irregular shifting distances", and the two legs
+//! are represented alike.
+//!
+//! Pre-training visits the (S, T, phase) grid in order, phases last. That order itself
+//! favours the phases seen last in each sweep, the left leg's stance: measured with
+//! examples/cpg_probe.rs, the stance knee ends 0.065 rad off the ideal on the right and
+//! 0.021 rad on the left (0.062 and 0.002 with 12 phase cells). Visiting the grid in a
+//! fresh random order each epoch fits both legs better (0.026 and 0.010 rad), but the gaits
+//! then learned from it were worse in our trials (steps of 1.4 cm and 7 cm instead of 6 and
+//! 11 cm, obstacles hit more often than stepped over), so the order is kept.
 //!
 //! It is pre-trained by LMS on the ideal gaits of section 4.1 over a grid of S and T, then
 //! learns by eq. (1) towards the actions taken, and, with `learn_from_guardians =
@@ -181,37 +191,31 @@ impl Cpg {
         let mut samples = 0u64;
         let mut last_sq = 0.0;
         let mut last_count = 0usize;
-        // Every (step length, period, phase sample) of the grid, visited in a fresh random
-        // order each epoch: LMS in a fixed order fits the samples it sees last best (in
-        // phase order, the second half of the period: the left leg's stance).
-        let mut order: Vec<(usize, usize, usize)> = (0..n)
-            .flat_map(|i| {
-                (0..n).flat_map(move |j| (0..p.cpg_phase_samples).map(move |k| (i, j, k)))
-            })
-            .collect();
         for epoch in 0..p.cpg_epochs {
             let final_epoch = epoch + 1 == p.cpg_epochs;
-            for m in (1..order.len()).rev() {
-                order.swap(m, rng.random_range(0..=m));
-            }
-            for &(i, j, k) in &order {
-                let s = lerp(p.cpg_step_lengths_m, i);
-                let t = lerp(p.cpg_periods_s, j);
-                // Jitter within each phase sample so the whole period is covered.
-                let phase = (k as f64 + rng.random_range(0.0..1.0)) / p.cpg_phase_samples as f64;
-                let target = ideal_joints(robot, phase, s, step_height_m)
-                    .map_err(|e| ControlError::Gait(e.to_string()))?;
-                if final_epoch {
-                    let out = self.peek(phase, t, s)?;
-                    last_sq += out
-                        .iter()
-                        .zip(&target)
-                        .map(|(a, b)| (a - b).powi(2))
-                        .sum::<f64>();
-                    last_count += LEG_JOINTS;
+            for i in 0..n {
+                for j in 0..n {
+                    let s = lerp(p.cpg_step_lengths_m, i);
+                    let t = lerp(p.cpg_periods_s, j);
+                    for k in 0..p.cpg_phase_samples {
+                        // Jitter within each phase sample so the whole period is covered.
+                        let phase =
+                            (k as f64 + rng.random_range(0.0..1.0)) / p.cpg_phase_samples as f64;
+                        let target = ideal_joints(robot, phase, s, step_height_m)
+                            .map_err(|e| ControlError::Gait(e.to_string()))?;
+                        if final_epoch {
+                            let out = self.peek(phase, t, s)?;
+                            last_sq += out
+                                .iter()
+                                .zip(&target)
+                                .map(|(a, b)| (a - b).powi(2))
+                                .sum::<f64>();
+                            last_count += LEG_JOINTS;
+                        }
+                        self.cmac.lms(&[phase, t, s], &target, p.cpg_alpha)?;
+                        samples += 1;
+                    }
                 }
-                self.cmac.lms(&[phase, t, s], &target, p.cpg_alpha)?;
-                samples += 1;
             }
             progress((epoch + 1) as f64 / p.cpg_epochs as f64);
         }
