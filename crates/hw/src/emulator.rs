@@ -531,30 +531,45 @@ impl Emulator {
         })
     }
 
-    /// Bytes from the host, through the fault injector, into the protocol engine; replies out.
-    fn receive(&mut self, port: &mut dyn Port, bytes: &[u8]) -> io::Result<()> {
-        let mut chunk = Vec::with_capacity(bytes.len());
-        for &b in bytes {
+    /// Bytes through the fault injector: those that survive, in runs, each run after the
+    /// stall (zero for the first) that a delayed byte put before it.
+    fn through_faults(&mut self, bytes: &[u8]) -> Vec<(Duration, Vec<u8>)> {
+        let mut runs = vec![(Duration::ZERO, Vec::with_capacity(bytes.len()))];
+        for &byte in bytes {
+            let mut byte = byte;
             match self.byte_fault() {
-                None => chunk.push(b),
+                None => {}
                 Some(ByteFault::Flip(mask)) => {
                     self.stats.bytes_corrupted += 1;
-                    chunk.push(b ^ mask);
+                    byte ^= mask;
                 }
-                Some(ByteFault::Drop) => self.stats.bytes_dropped += 1,
-                Some(ByteFault::Delay(d)) => {
-                    // What came before the stalled byte is handled before the stall.
+                Some(ByteFault::Drop) => {
+                    self.stats.bytes_dropped += 1;
+                    continue;
+                }
+                Some(ByteFault::Delay(stall)) => {
                     self.stats.bytes_delayed += 1;
-                    let reply = self.process(&chunk, Instant::now());
-                    self.send(port, &reply)?;
-                    chunk.clear();
-                    std::thread::sleep(d);
-                    chunk.push(b);
+                    runs.push((stall, Vec::new()));
                 }
             }
+            if let Some((_, run)) = runs.last_mut() {
+                run.push(byte);
+            }
         }
-        let reply = self.process(&chunk, Instant::now());
-        self.send(port, &reply)
+        runs
+    }
+
+    /// Bytes from the host, through the fault injector, into the protocol engine; replies out.
+    /// What came before a stalled byte is handled (and answered) before the stall.
+    fn receive(&mut self, port: &mut dyn Port, bytes: &[u8]) -> io::Result<()> {
+        for (stall, run) in self.through_faults(bytes) {
+            if !stall.is_zero() {
+                std::thread::sleep(stall);
+            }
+            let reply = self.process(&run, Instant::now());
+            self.send(port, &reply)?;
+        }
+        Ok(())
     }
 
     /// Reply bytes through the fault injector onto the line.
@@ -562,25 +577,13 @@ impl Emulator {
         if bytes.is_empty() {
             return Ok(());
         }
-        let mut chunk = Vec::with_capacity(bytes.len());
-        for &b in bytes {
-            match self.byte_fault() {
-                None => chunk.push(b),
-                Some(ByteFault::Flip(mask)) => {
-                    self.stats.bytes_corrupted += 1;
-                    chunk.push(b ^ mask);
-                }
-                Some(ByteFault::Drop) => self.stats.bytes_dropped += 1,
-                Some(ByteFault::Delay(d)) => {
-                    self.stats.bytes_delayed += 1;
-                    port.write_all(&chunk)?;
-                    chunk.clear();
-                    std::thread::sleep(d);
-                    chunk.push(b);
-                }
+        for (stall, run) in self.through_faults(bytes) {
+            if !stall.is_zero() {
+                std::thread::sleep(stall);
             }
+            port.write_all(&run)?;
         }
-        port.write_all(&chunk)
+        Ok(())
     }
 }
 
