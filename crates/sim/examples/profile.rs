@@ -14,9 +14,13 @@
 //! negligible torque written to the seven powered bodies each step). Run from the workspace
 //! root or anywhere: the scenario is found from this crate's directory.
 
-use biped_robot::{Check, Robot, RobotParams, SimParams};
-use biped_sim::model::{self, StandingPose};
-use biped_sim::{controllers, Simulator};
+// The bench's worlds; it uses STEPS and assert_standing, this does not.
+#[allow(dead_code)]
+#[path = "../benches/common/mod.rs"]
+mod common;
+
+use biped_robot::Robot;
+use biped_sim::controllers;
 use std::hint::black_box;
 
 fn main() {
@@ -24,22 +28,10 @@ fn main() {
     let mut args = std::env::args().skip(1);
     let case = args.next().expect(usage);
     let steps: usize = args.next().and_then(|s| s.parse().ok()).expect(usage);
-    let path = concat!(env!("CARGO_MANIFEST_DIR"), "/../../scenarios/paper.json");
-    let v: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(path).expect("paper.json")).expect("JSON");
-    let robot: RobotParams = serde_json::from_value(v["robot"].clone()).expect("robot section");
-    let sim: SimParams = serde_json::from_value(v["sim"].clone()).expect("sim section");
-    robot
-        .validate(&Check::new("paper.json").at("robot"))
-        .expect("valid robot");
+    let (robot, sim) = common::paper();
     match case.as_str() {
         "full" => {
-            let mut s = Simulator::new(robot, sim, 1).unwrap();
-            s.reset(Some(1)).unwrap();
-            let standing = s.current_targets();
-            for _ in 0..100 {
-                s.step(&controllers::stand(&standing)).unwrap();
-            }
+            let (mut s, standing) = common::settled();
             let per_period = (s.control_period_s() / s.sim_params().physics_dt_s).round() as usize;
             for _ in 0..steps / per_period {
                 black_box(s.step(&controllers::stand(&standing)).unwrap());
@@ -47,33 +39,10 @@ fn main() {
             println!("hip height {:.4} m", s.ground_truth().hip_y_m);
         }
         "statue" | "statue_writes" => {
-            // As in benches/sim.rs: every leg joint locked at 0 by its limits, settled 1 s.
-            let mut locked = robot.clone();
-            for joint in [&mut locked.hip, &mut locked.knee, &mut locked.ankle] {
-                joint.lower_limit_rad = 0.0;
-                joint.upper_limit_rad = 0.0;
-            }
-            let (mut world, m) = model::build(&locked, &sim, StandingPose { torso_rad: 0.0 });
-            for _ in 0..1000 {
-                world.step();
-            }
-            let powered = [
-                m.torso,
-                m.legs[0].thigh,
-                m.legs[0].shank,
-                m.legs[0].foot,
-                m.legs[1].thigh,
-                m.legs[1].shank,
-                m.legs[1].foot,
-            ];
-            for k in 0..steps {
+            let (mut world, m) = common::statue(&robot, &sim);
+            for k in 0..steps as u64 {
                 if case == "statue_writes" {
-                    let tiny = if k % 2 == 0 { 1e-3 } else { -1e-3 };
-                    for &h in &powered {
-                        let body = &mut world.bodies[h];
-                        body.reset_torques(false);
-                        body.add_torque(tiny, false);
-                    }
+                    common::write_tiny_torques(&mut world, &m, k);
                 }
                 world.step();
             }

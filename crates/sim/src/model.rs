@@ -60,6 +60,17 @@ pub struct Model {
     pub leg_lengths_m: [(f64, f64); 2],
 }
 
+impl Model {
+    /// The seven links the motors drive, in chain order: torso, then the right leg's thigh,
+    /// shank and foot, then the left leg's.
+    pub fn link_bodies(&self) -> [RigidBodyHandle; 7] {
+        let [r, l] = self.legs;
+        [
+            self.torso, r.thigh, r.shank, r.foot, l.thigh, l.shank, l.foot,
+        ]
+    }
+}
+
 /// The standing pose to build: the torso's tilt from vertical (legs vertical beneath it).
 #[derive(Debug, Clone, Copy)]
 pub struct StandingPose {

@@ -104,17 +104,8 @@ struct LegChain {
 
 impl LegChain {
     fn of(model: &Model) -> Self {
-        let [r, l] = model.legs;
         let chain = LegChain {
-            bodies: [
-                model.torso,
-                r.thigh,
-                r.shank,
-                r.foot,
-                l.thigh,
-                l.shank,
-                l.foot,
-            ],
+            bodies: model.link_bodies(),
             cart: model.cart,
             handle: (model.handle != model.cart).then_some(model.handle),
             wheels: model.wheels,
