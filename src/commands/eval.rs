@@ -13,6 +13,7 @@
 use crate::cli::EvalArgs;
 use crate::output::OutDir;
 use anyhow::Result;
+use biped_control::checkpoint::Checkpoint;
 use biped_control::episode::{run_episode, Schedule};
 use biped_control::{Controller, Mode, StepRecord};
 use biped_report::{Dot, Frame, Panel, PictureSpec, PlotSpec, Segment, Table};
@@ -202,6 +203,34 @@ fn frame(t_s: f64, skeleton: &Skeleton) -> Frame {
     }
 }
 
+/// The checkpoint's controller (its architecture and the robot model it believes in), with
+/// learning off and sigma 0 unless `keep_learning`: what `eval` walks, in simulation or on
+/// the robot.
+pub(crate) fn checkpoint_controller(
+    checkpoint: &Checkpoint,
+    keep_learning: bool,
+) -> Result<Controller> {
+    let mut controller = Controller::new(&checkpoint.scenario, checkpoint.seed)?;
+    controller.load(&checkpoint.controller)?;
+    controller.set_mode(if keep_learning {
+        Mode::learning()
+    } else {
+        Mode::evaluation()
+    });
+    Ok(controller)
+}
+
+/// The walk the checkpoint learned (its step length and period), for `duration_s`.
+pub(crate) fn checkpoint_schedule(checkpoint: &Checkpoint, duration_s: f64) -> Schedule {
+    let g = &checkpoint.scenario.gait;
+    Schedule {
+        duration_s,
+        step_length_m: g.step_length_m,
+        period_s: g.period_s,
+        ramp_s: g.ramp_s.min(duration_s / 2.0),
+    }
+}
+
 pub fn run(args: EvalArgs, quiet: bool) -> Result<ExitCode> {
     let checkpoint = super::learn::load_checkpoint(&args.checkpoint)?;
     if args.hw.is_some() {
@@ -211,24 +240,11 @@ pub fn run(args: EvalArgs, quiet: bool) -> Result<ExitCode> {
     let seed = args.common.seed.unwrap_or(checkpoint.seed);
     let out = OutDir::prepare(args.common.out.as_deref(), "eval", &scenario.name, seed)?;
     out.scenario(&scenario, seed)?;
-    // The controller is the checkpoint's: its architecture and the robot model it believes in.
-    let mut controller = Controller::new(&checkpoint.scenario, checkpoint.seed)?;
-    controller.load(&checkpoint.controller)?;
-    controller.set_mode(if args.keep_learning {
-        Mode::learning()
-    } else {
-        Mode::evaluation()
-    });
+    let mut controller = checkpoint_controller(&checkpoint, args.keep_learning)?;
     let sim = Simulator::new(scenario.robot.clone(), scenario.sim.clone(), seed)?;
     // A skeleton every 0.1 s for the pictures; none when there are no pictures to draw.
     let mut robot = RecordingSim::new(sim, if args.no_pictures { usize::MAX } else { 10 });
-    let g = &checkpoint.scenario.gait;
-    let schedule = Schedule {
-        duration_s: args.duration,
-        step_length_m: g.step_length_m,
-        period_s: g.period_s,
-        ramp_s: g.ramp_s.min(args.duration / 2.0),
-    };
+    let schedule = checkpoint_schedule(&checkpoint, args.duration);
     let mut records: Vec<StepRecord> = Vec::new();
     let pb = crate::progress::bar(
         (args.duration / scenario.robot.control_period_s) as u64,
@@ -352,7 +368,7 @@ pub fn run(args: EvalArgs, quiet: bool) -> Result<ExitCode> {
         // A chronophotograph as gait papers show one: two gait periods from the middle of
         // the walk, a frame every 0.1 s; and an overview of the whole walk.
         let mid = robot.skeletons.len() / 2;
-        let span = ((2.0 * g.period_s) / 0.1).round() as usize;
+        let span = ((2.0 * schedule.period_s) / 0.1).round() as usize;
         let start = mid.saturating_sub(span / 2);
         let close: Vec<Frame> = robot.skeletons[start..(start + span).min(robot.skeletons.len())]
             .iter()

@@ -11,9 +11,9 @@ use crate::cli::{EvalArgs, LearnArgs};
 use crate::output::OutDir;
 use anyhow::{bail, Result};
 use biped_control::checkpoint::{Checkpoint, Stage};
-use biped_control::episode::{run_episode, Schedule};
+use biped_control::episode::run_episode;
 use biped_control::learning::{self, Flow};
-use biped_control::{ControlError, Controller, Mode};
+use biped_control::{ControlError, Controller};
 use biped_hw::{ConsoleOperator, Pacing, Restart, SerialOptions, SerialRobot};
 use biped_report::{Panel, PlotSpec, Table};
 use biped_robot::RobotError;
@@ -197,20 +197,8 @@ pub fn eval(args: EvalArgs, checkpoint: Checkpoint, quiet: bool) -> Result<ExitC
         args.auto_reset,
         stop,
     )?;
-    let mut controller = Controller::new(&checkpoint.scenario, checkpoint.seed)?;
-    controller.load(&checkpoint.controller)?;
-    controller.set_mode(if args.keep_learning {
-        Mode::learning()
-    } else {
-        Mode::evaluation()
-    });
-    let g = &checkpoint.scenario.gait;
-    let schedule = Schedule {
-        duration_s: args.duration,
-        step_length_m: g.step_length_m,
-        period_s: g.period_s,
-        ramp_s: g.ramp_s.min(args.duration / 2.0),
-    };
+    let mut controller = super::eval::checkpoint_controller(&checkpoint, args.keep_learning)?;
+    let schedule = super::eval::checkpoint_schedule(&checkpoint, args.duration);
     let mut walks = Vec::new();
     let mut posture = Table::new(
         [
@@ -273,7 +261,7 @@ pub fn eval(args: EvalArgs, checkpoint: Checkpoint, quiet: bool) -> Result<ExitC
         "summary.json",
         &json!({
             "command": "eval",
-        "keep_learning": args.keep_learning,
+            "keep_learning": args.keep_learning,
             "robot": port.display().to_string(),
             "episodes": walks.len(),
             "walk_seconds": walks.iter().map(|w| w.walk_s).collect::<Vec<_>>(),
