@@ -224,11 +224,7 @@ fn pretrain_learn_resume_eval() {
             "l",
         ],
     );
-    assert!(
-        matches!(o.status.code(), Some(0) | Some(1)),
-        "{}",
-        stderr(&o)
-    );
+    assert_finished(&o);
     let s = json(&dir.join("l/summary.json"));
     for key in [
         "learned",
@@ -261,11 +257,7 @@ fn pretrain_learn_resume_eval() {
             "r",
         ],
     );
-    assert!(
-        matches!(o.status.code(), Some(0) | Some(1)),
-        "{}",
-        stderr(&o)
-    );
+    assert_finished(&o);
     assert!(
         json(&dir.join("r/summary.json"))["episodes"]
             .as_u64()
@@ -286,11 +278,7 @@ fn pretrain_learn_resume_eval() {
             "e",
         ],
     );
-    assert!(
-        matches!(o.status.code(), Some(0) | Some(1)),
-        "{}",
-        stderr(&o)
-    );
+    assert_finished(&o);
     let s = json(&dir.join("e/summary.json"));
     for key in [
         "fell",
@@ -376,11 +364,7 @@ fn emulate_and_walk_over_a_pseudo_terminal() {
     );
     let _ = emulator.kill();
     let _ = emulator.wait();
-    assert!(
-        matches!(o.status.code(), Some(0) | Some(1)),
-        "{}",
-        stderr(&o)
-    );
+    assert_finished(&o);
     let s = json(&dir.join("e/summary.json"));
     assert_eq!(s["episodes"], 2);
     assert!(s["packets_sent"].as_u64().unwrap() > 100);

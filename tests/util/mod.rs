@@ -32,6 +32,17 @@ pub fn stderr(o: &Output) -> String {
     String::from_utf8_lossy(&o.stderr).into_owned()
 }
 
+/// The run ended as a run does, walked or learned (exit 0) or fell or did not learn (exit 1),
+/// not with an error (exit 2 and above) or a signal.
+pub fn assert_finished(o: &Output) {
+    assert!(
+        matches!(o.status.code(), Some(0) | Some(1)),
+        "exit {:?}: {}",
+        o.status.code(),
+        stderr(o)
+    );
+}
+
 pub fn json(path: &Path) -> serde_json::Value {
     let text = std::fs::read_to_string(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
     serde_json::from_str(&text).unwrap()
@@ -44,7 +55,7 @@ pub fn edited_scenario(
     edit: impl FnOnce(&mut serde_json::Value),
 ) -> PathBuf {
     let mut v: serde_json::Value =
-        serde_json::from_str(include_str!("../scenarios/paper.json")).unwrap();
+        serde_json::from_str(include_str!("../../scenarios/paper.json")).unwrap();
     edit(&mut v);
     let path = dir.join(name);
     std::fs::write(&path, serde_json::to_string_pretty(&v).unwrap()).unwrap();
