@@ -17,7 +17,7 @@ use crate::context::{PostureHistory, StepContext};
 use crate::cpg::Cpg;
 use crate::error::ControlError;
 use crate::gait::ideal_support;
-use crate::guardian::{Guardian, Proposal};
+use crate::guardian::{Guardian, GuardianRole, Proposal};
 use crate::guardians::{
     BangBangGuardian, EnergyGuardian, HeightGuardian, PostureGuardian, StepGuardian,
 };
@@ -212,12 +212,13 @@ impl Controller {
         });
     }
 
-    /// Remove the guardian of this name (pre-training teachers), if registered.
-    pub fn unregister(&mut self, name: &str) -> Option<Box<dyn Guardian>> {
+    /// Remove the first guardian of this role (pre-training replaces the posture guardian
+    /// with one that has a teacher), if registered.
+    pub fn unregister(&mut self, role: GuardianRole) -> Option<Box<dyn Guardian>> {
         let i = self
             .guardians
             .iter()
-            .position(|g| g.guardian.name() == name)?;
+            .position(|g| g.guardian.role() == role)?;
         Some(self.guardians.remove(i).guardian)
     }
 
@@ -251,6 +252,13 @@ impl Controller {
             search.begin(&mut self.cpg)?;
         }
         Ok(())
+    }
+
+    /// The controller has just been confirmed (see `EpisodeSearch::anchor`).
+    pub fn anchor_search(&mut self) {
+        if let Some(search) = &mut self.episode_search {
+            search.anchor(&self.cpg);
+        }
     }
 
     /// After a learning episode: judge it (`r`, see `crate::search::episode_reinforcement`)
@@ -320,7 +328,7 @@ impl Controller {
         self.obstacle_hit = false;
         for g in &mut self.guardians {
             if let Some(c) = g.guardian.critique(ctx, failure)? {
-                if g.guardian.name() == "step" && c < 0.0 {
+                if g.guardian.role() == GuardianRole::StepObstacles && c < 0.0 {
                     self.obstacle_hit = true;
                 }
                 if g.critic_weight > 0.0 {
@@ -400,7 +408,7 @@ impl Controller {
             g.acted = p.is_some();
             if let Some(p) = p {
                 guarded = true;
-                if g.guardian.name() == "posture" {
+                if g.guardian.role() == GuardianRole::Posture {
                     posture_acting = true;
                 }
                 proposals.push(p);
@@ -502,7 +510,7 @@ impl Controller {
         self.actor.gaussian = state.gaussian.clone();
         // A state saved without an episode search (pre-training) leaves the fresh one.
         if let (Some(mine), Some(saved)) = (&mut self.episode_search, &state.episode_search) {
-            *mine = saved.clone();
+            *mine = mine.restored(saved);
         }
         Ok(())
     }

@@ -48,10 +48,33 @@ impl Proposal {
     }
 }
 
+/// Which of the paper's constraints a guardian watches, where the controller itself must
+/// tell them apart: the posture guardian's interventions are Figure 24's count, and the
+/// step guardian's negative critiques are the obstacle hits.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum GuardianRole {
+    /// Posture (section 3.2): acts while the body leans past its threshold.
+    Posture,
+    /// Body height (section 3.2).
+    Height,
+    /// Step obstacles (section 3.2): critiques every swing foot over an obstacle.
+    StepObstacles,
+    /// Energy (section 3.2).
+    Energy,
+    /// Anything else: pre-training teachers, the bang-bang controller, a user's guardian.
+    Other,
+}
+
 /// A peripheral controller.
 pub trait Guardian {
     /// A short name, used in checkpoints, CSV headers and summaries.
     fn name(&self) -> &'static str;
+
+    /// Which constraint it watches (see [`GuardianRole`]); `Other` unless it is one of the
+    /// paper's four.
+    fn role(&self) -> GuardianRole {
+        GuardianRole::Other
+    }
 
     /// Look at the state and propose joint positions if the constraint is violated.
     fn act(&mut self, _ctx: &StepContext) -> Result<Option<Proposal>, ControlError> {

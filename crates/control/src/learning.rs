@@ -275,6 +275,7 @@ pub fn learn<R: Robot + ?Sized>(
             world(robot, scenario)?;
             let (walks, all) = confirm(robot, controller, scenario, seed, progress)?;
             if all {
+                controller.anchor_search();
                 progress.learned = true;
                 progress.walking_s_to_learn = Some(progress.walking_s);
                 progress.confirmation_walks_s = walks;

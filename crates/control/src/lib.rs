@@ -37,5 +37,5 @@ pub use checkpoint::Checkpoint;
 pub use context::StepContext;
 pub use controller::{Controller, Mode, StepRecord};
 pub use error::ControlError;
-pub use guardian::{Guardian, Proposal};
+pub use guardian::{Guardian, GuardianRole, Proposal};
 pub use scenario::Scenario;

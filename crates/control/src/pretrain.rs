@@ -18,7 +18,7 @@ use crate::controller::{Controller, ControllerState, Mode};
 use crate::cpg::CpgPretrainReport;
 use crate::episode::{run_episode, Schedule};
 use crate::error::ControlError;
-use crate::guardian::{Guardian, Proposal};
+use crate::guardian::{Guardian, GuardianRole, Proposal};
 use crate::guardians::PostureGuardian;
 use crate::learning::{episode_seed, learning_schedule};
 use crate::scenario::Scenario;
@@ -200,7 +200,7 @@ pub fn pretrain<R: Robot + ?Sized>(
     if scenario.posture.enabled && p.posture_sim_s > 0.0 {
         let mut teaching = Controller::new(scenario, seed)?;
         teaching.load(&controller.save())?;
-        teaching.unregister("posture");
+        teaching.unregister(GuardianRole::Posture);
         let weight = scenario.critic.posture;
         let mut posture_params = scenario.posture.clone();
         posture_params.alpha = p.posture_alpha;

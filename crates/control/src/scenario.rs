@@ -255,6 +255,12 @@ pub struct EpisodeSearchSettings {
     /// posture and height with energy.
     #[serde(default)]
     pub cost_of_transport_weight: f64,
+    /// A named option beyond the paper (0, no bound, by default): once the controller has
+    /// been confirmed, the search's own updates may move each CPG weight (and so each joint
+    /// target) at most this far from where that confirmation left it, in rad. The guardians'
+    /// corrections copied into the CPG are not bounded. See `crate::search`.
+    #[serde(default)]
+    pub trust_region_rad: f64,
 }
 
 impl Default for EpisodeSearchSettings {
@@ -266,6 +272,7 @@ impl Default for EpisodeSearchSettings {
             sigma_init: 1.0,
             alpha: 0.5,
             cost_of_transport_weight: 0.0,
+            trust_region_rad: 0.0,
         }
     }
 }
@@ -608,6 +615,7 @@ impl Scenario {
             10.0,
             "reinforcement per unit of cost of transport",
         )?;
+        ce.within("trust_region_rad", e.trust_region_rad, 0.0, 0.5, "rad")?;
         let nyquist = 0.5 / self.robot.control_period_s;
         c.positive(
             "filter_cutoff_hz",

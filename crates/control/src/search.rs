@@ -27,6 +27,17 @@
 //! widens again when they spread.
 //!
 //! Frozen evaluations (the confirmation walks) use the weights without perturbation.
+//!
+//! A trust region (`actor.episode_search.trust_region_rad`, a named option, off by default):
+//! once a controller has been confirmed, the search's own updates may move each CPG weight at
+//! most that far from where the confirmation left it. Why: after the first confirmed walk
+//! the pairs still differ mostly by falls the perturbation itself provokes, and
+//! each such pair moves the weights by a whole perturbation; over half an hour of continued
+//! learning (`learning.continue_sim_hours`) those moves add up to a drift that, measured on
+//! seeds 1-6, tripled the obstacle hits of the frozen walks and raised their cost of
+//! transport. The bound keeps what the search found before the confirmation and lets
+//! it refine within a few encoder counts. Corrections the guardians copy into the CPG
+//! are not the search's and are not bounded.
 
 use crate::cpg::Cpg;
 use crate::error::ControlError;
@@ -51,6 +62,13 @@ pub struct EpisodeSearch {
     pair: Option<HalfPair>,
     /// Pairs judged so far.
     pub pairs: u64,
+    /// With a trust region: how far the search's own updates have moved each CPG weight
+    /// since the controller was last confirmed (`None` before the first confirmation).
+    #[serde(default)]
+    displacement_rad: Option<Vec<f64>>,
+    /// `actor.episode_search.trust_region_rad` (0: none); a setting, so not saved.
+    #[serde(skip)]
+    trust_region_rad: f64,
 }
 
 impl EpisodeSearch {
@@ -68,7 +86,25 @@ impl EpisodeSearch {
             gaussian: GaussianUnit::new(seed ^ 0x5EA2_C4E5),
             pair: None,
             pairs: 0,
+            displacement_rad: None,
+            trust_region_rad: p.trust_region_rad,
         })
+    }
+
+    /// This search's state restored from `saved`, its settings kept.
+    pub fn restored(&self, saved: &EpisodeSearch) -> EpisodeSearch {
+        EpisodeSearch {
+            trust_region_rad: self.trust_region_rad,
+            ..saved.clone()
+        }
+    }
+
+    /// The controller has just been confirmed: with a trust region, the search's updates
+    /// are bounded from here on to `trust_region_rad` per weight around these weights.
+    pub fn anchor(&mut self, cpg: &Cpg) {
+        if self.trust_region_rad > 0.0 {
+            self.displacement_rad = Some(vec![0.0; cpg.cmac.weights().len()]);
+        }
     }
 
     /// Whether the next episode is the second of a pair: it should start as the first did
@@ -117,8 +153,20 @@ impl EpisodeSearch {
                 let r_hat_minus = self.ssr.observe(r)?;
                 let gain = self.alpha * (r_hat_plus - r_hat_minus) / 2.0;
                 let mut w = cpg.cmac.weights().to_vec();
-                for (wi, e) in w.iter_mut().zip(&half.eps) {
-                    *wi += gain * e;
+                match self.displacement_rad.as_mut() {
+                    Some(moved) => {
+                        let rho = self.trust_region_rad;
+                        for ((wi, e), d) in w.iter_mut().zip(&half.eps).zip(moved.iter_mut()) {
+                            let bounded = (*d + gain * e).clamp(-rho, rho);
+                            *wi += bounded - *d;
+                            *d = bounded;
+                        }
+                    }
+                    None => {
+                        for (wi, e) in w.iter_mut().zip(&half.eps) {
+                            *wi += gain * e;
+                        }
+                    }
                 }
                 cpg.cmac.set_weights(&w)?;
                 self.pair = None;
@@ -224,6 +272,55 @@ mod tests {
         }
         // And the perturbation is gone between episodes.
         assert_eq!(c.peek(0.3, 1.0, 0.1).unwrap(), now);
+    }
+
+    #[test]
+    fn after_a_confirmation_the_trust_region_bounds_what_the_search_moves() {
+        let settings = EpisodeSearchSettings {
+            k: 0.5,
+            sigma_init: 1.0,
+            alpha: 5.0,
+            trust_region_rad: 0.01,
+            ..EpisodeSearchSettings::default()
+        };
+        let mut search = EpisodeSearch::new(&settings, 3).unwrap();
+        let mut c = cpg();
+        let walk_pair = |search: &mut EpisodeSearch, c: &mut Cpg| {
+            for r in [1.0, -1.0] {
+                search.begin(c).unwrap();
+                search.end(c, r).unwrap();
+            }
+        };
+        // Before any confirmation the search is not bounded.
+        walk_pair(&mut search, &mut c);
+        let confirmed = c.cmac.weights().to_vec();
+        assert!(confirmed.iter().any(|w| w.abs() > 0.05));
+        search.anchor(&c);
+        // A correction copied in from elsewhere (the guardians) is not the search's move.
+        let mut w = confirmed.clone();
+        w[0] += 0.5;
+        c.cmac.set_weights(&w).unwrap();
+        // Pairs that keep preferring one side.
+        for _ in 0..20 {
+            walk_pair(&mut search, &mut c);
+        }
+        let moved: Vec<f64> = c
+            .cmac
+            .weights()
+            .iter()
+            .zip(&confirmed)
+            .map(|(a, b)| a - b)
+            .collect();
+        assert!((moved[0] - 0.5).abs() <= 0.01 + 1e-12);
+        let moved = &moved[1..];
+        assert!(moved.iter().all(|d| d.abs() <= 0.01 + 1e-12));
+        assert!(moved.iter().any(|d| d.abs() > 0.009), "it does move");
+        // What it saved comes back with the settings of the controller loading it.
+        let unbounded = EpisodeSearch::new(&EpisodeSearchSettings::default(), 3).unwrap();
+        let json = serde_json::to_string(&search).unwrap();
+        let saved: EpisodeSearch = serde_json::from_str(&json).unwrap();
+        assert_eq!(unbounded.restored(&saved).trust_region_rad, 0.0);
+        assert_eq!(search.restored(&saved), search);
     }
 
     #[test]

@@ -3,7 +3,7 @@
 
 use crate::context::StepContext;
 use crate::error::ControlError;
-use crate::guardian::Guardian;
+use crate::guardian::{Guardian, GuardianRole};
 use biped_robot::FailureReason;
 
 pub struct EnergyGuardian {
@@ -20,6 +20,10 @@ impl EnergyGuardian {
 impl Guardian for EnergyGuardian {
     fn name(&self) -> &'static str {
         "energy"
+    }
+
+    fn role(&self) -> GuardianRole {
+        GuardianRole::Energy
     }
 
     fn critique(

@@ -7,11 +7,11 @@
 //! height each episode. Its TD critic CMAC reads the same inputs. Raw reinforcement: 0 inside
 //! the band, falling linearly to -1 at 10 cm outside it, -1 at any failure.
 
-use super::{load_actor_critic, save_actor_critic, violation_reinforcement};
+use super::ActorCritic;
 use crate::context::StepContext;
 use crate::correction::{build_cmac, CorrectionCmac};
 use crate::error::ControlError;
-use crate::guardian::{Guardian, Proposal};
+use crate::guardian::{Guardian, GuardianRole, Proposal};
 use crate::scenario::HeightParams;
 use biped_learn::TdCritic;
 use biped_robot::{joint_index, FailureReason, JointKind, LEG_JOINTS};
@@ -22,10 +22,8 @@ pub const HEIGHT_SPAN_M: f64 = 0.1;
 pub struct HeightGuardian {
     params: HeightParams,
     control_period_s: f64,
-    actor: CorrectionCmac,
-    critic: TdCritic,
+    core: ActorCritic,
     average_m: f64,
-    acting: bool,
 }
 
 impl HeightGuardian {
@@ -41,10 +39,8 @@ impl HeightGuardian {
         Ok(HeightGuardian {
             params: params.clone(),
             control_period_s,
-            actor,
-            critic,
+            core: ActorCritic::new(actor, critic),
             average_m: 0.0,
-            acting: false,
         })
     }
 
@@ -59,23 +55,28 @@ impl Guardian for HeightGuardian {
         "height"
     }
 
+    fn role(&self) -> GuardianRole {
+        GuardianRole::Height
+    }
+
     fn act(&mut self, ctx: &StepContext) -> Result<Option<Proposal>, ControlError> {
-        self.acting = self.excess_m(ctx) > 0.0;
+        let violated = self.excess_m(ctx) > 0.0;
         // The average follows the height after the check, so a sudden drop is seen as one.
         let blend = (self.control_period_s / self.params.average_time_s).min(1.0);
         self.average_m += blend * (ctx.sensors.body_height_m - self.average_m);
-        if !self.acting {
-            self.actor.clear();
+        if !violated {
+            self.core.stand_down();
             return Ok(None);
         }
+        self.core.acting = true;
         let knee = joint_index(ctx.support_leg, JointKind::Knee);
         let x = [ctx.step_length_m, ctx.sensors.body_height_m];
-        let value = self.actor.propose(&x, &[knee], &ctx.cpg_rad)?;
+        let value = self.core.actor.propose(&x, &[knee], &ctx.cpg_rad)?;
         Ok(Some(Proposal::single(knee, value[0])))
     }
 
     fn acting(&self) -> bool {
-        self.acting
+        self.core.acting
     }
 
     fn critique(
@@ -83,38 +84,31 @@ impl Guardian for HeightGuardian {
         ctx: &StepContext,
         failure: Option<FailureReason>,
     ) -> Result<Option<f64>, ControlError> {
-        let td = match failure {
-            Some(_) => self.critic.terminal(-1.0)?,
-            None => {
-                let r =
-                    violation_reinforcement(self.excess_m(ctx), HEIGHT_SPAN_M, self.critic.gamma());
-                self.critic
-                    .step(&[ctx.step_length_m, ctx.sensors.body_height_m], r)?
-            }
-        };
+        let x = [ctx.step_length_m, ctx.sensors.body_height_m];
+        let td = self
+            .core
+            .critique(&x, self.excess_m(ctx), HEIGHT_SPAN_M, failure)?;
         Ok(Some(td))
     }
 
     fn learn(&mut self, applied_rad: &[f64; LEG_JOINTS], r_hat: f64) -> Result<(), ControlError> {
-        self.actor.learn(applied_rad, r_hat)
+        self.core.learn(applied_rad, r_hat)
     }
 
     fn set_learning(&mut self, on: bool) {
-        self.critic.set_learning(on);
+        self.core.set_learning(on);
     }
 
     fn begin_episode(&mut self, ctx: &StepContext) {
         self.average_m = ctx.sensors.body_height_m;
-        self.critic.reset_episode();
-        self.actor.clear();
-        self.acting = false;
+        self.core.begin_episode();
     }
 
     fn save(&self) -> serde_json::Value {
-        save_actor_critic(&self.actor, &self.critic)
+        self.core.save()
     }
 
     fn load(&mut self, state: &serde_json::Value) -> Result<(), ControlError> {
-        load_actor_critic(state, &mut self.actor, &mut self.critic, "height guardian")
+        self.core.load(state, "height guardian")
     }
 }

@@ -13,7 +13,10 @@ pub use height::HeightGuardian;
 pub use posture::PostureGuardian;
 pub use step::StepGuardian;
 
+use crate::correction::CorrectionCmac;
+use crate::error::ControlError;
 use biped_learn::{Cmac, TdCritic};
+use biped_robot::{FailureReason, LEG_JOINTS};
 
 /// The raw reinforcement of one control period for a constraint violated by `excess` beyond
 /// its threshold: 0 inside the constraint, falling linearly with the excess to its worst at
@@ -43,20 +46,16 @@ pub(crate) fn to_json<T: serde::Serialize>(value: &T) -> serde_json::Value {
 pub(crate) fn from_json<T: serde::de::DeserializeOwned>(
     value: &serde_json::Value,
     what: &str,
-) -> Result<T, crate::ControlError> {
+) -> Result<T, ControlError> {
     serde_json::from_value(value.clone())
-        .map_err(|e| crate::ControlError::Checkpoint(format!("{what}: {e}")))
+        .map_err(|e| ControlError::Checkpoint(format!("{what}: {e}")))
 }
 
 /// A critic and an actor CMAC with the same input layout must stay the same shape across a
 /// checkpoint: refuse a checkpoint whose CMACs were sized differently.
-pub(crate) fn same_shape(
-    saved: &Cmac,
-    current: &Cmac,
-    what: &str,
-) -> Result<(), crate::ControlError> {
+pub(crate) fn same_shape(saved: &Cmac, current: &Cmac, what: &str) -> Result<(), ControlError> {
     if saved.config() != current.config() {
-        return Err(crate::ControlError::Checkpoint(format!(
+        return Err(ControlError::Checkpoint(format!(
             "{what}: the checkpoint's CMAC is configured differently from the scenario's (resized?)"
         )));
     }
@@ -70,31 +69,85 @@ struct ActorCriticState {
     critic: TdCritic,
 }
 
-pub(crate) fn save_actor_critic(
-    actor: &crate::correction::CorrectionCmac,
-    critic: &TdCritic,
-) -> serde_json::Value {
-    to_json(&ActorCriticState {
-        actor: actor.cmac.clone(),
-        critic: critic.clone(),
-    })
+/// What the posture and height guardians share (Figures 5, 6 and 10): an action CMAC that
+/// proposes corrections while the constraint is violated and learns by eq. (1), and a TD
+/// critic CMAC judging each transition by the constraint's raw reinforcement.
+pub(crate) struct ActorCritic {
+    pub actor: CorrectionCmac,
+    pub critic: TdCritic,
+    /// Whether the last `act` proposed a correction.
+    pub acting: bool,
 }
 
-/// Restore what `save_actor_critic` wrote, refusing CMACs of another shape.
-pub(crate) fn load_actor_critic(
-    state: &serde_json::Value,
-    actor: &mut crate::correction::CorrectionCmac,
-    critic: &mut TdCritic,
-    what: &str,
-) -> Result<(), crate::ControlError> {
-    let saved: ActorCriticState = from_json(state, what)?;
-    same_shape(&saved.actor, &actor.cmac, &format!("{what} actor"))?;
-    same_shape(
-        saved.critic.cmac(),
-        critic.cmac(),
-        &format!("{what} critic"),
-    )?;
-    actor.cmac = saved.actor;
-    *critic = saved.critic;
-    Ok(())
+impl ActorCritic {
+    pub fn new(actor: CorrectionCmac, critic: TdCritic) -> Self {
+        ActorCritic {
+            actor,
+            critic,
+            acting: false,
+        }
+    }
+
+    /// The constraint holds: no proposal, and nothing for eq. (1) to learn from.
+    pub fn stand_down(&mut self) {
+        self.acting = false;
+        self.actor.clear();
+    }
+
+    /// The TD error of the transition to the critic input `x`, whose constraint is violated
+    /// by `excess` (see [`violation_reinforcement`]); -1 terminal at a failure.
+    pub fn critique(
+        &mut self,
+        x: &[f64],
+        excess: f64,
+        span: f64,
+        failure: Option<FailureReason>,
+    ) -> Result<f64, ControlError> {
+        Ok(match failure {
+            Some(_) => self.critic.terminal(-1.0)?,
+            None => {
+                let r = violation_reinforcement(excess, span, self.critic.gamma());
+                self.critic.step(x, r)?
+            }
+        })
+    }
+
+    pub fn learn(
+        &mut self,
+        applied_rad: &[f64; LEG_JOINTS],
+        r_hat: f64,
+    ) -> Result<(), ControlError> {
+        self.actor.learn(applied_rad, r_hat)
+    }
+
+    pub fn set_learning(&mut self, on: bool) {
+        self.critic.set_learning(on);
+    }
+
+    /// A new episode: the critic's trace and the last proposal are forgotten.
+    pub fn begin_episode(&mut self) {
+        self.critic.reset_episode();
+        self.stand_down();
+    }
+
+    pub fn save(&self) -> serde_json::Value {
+        to_json(&ActorCriticState {
+            actor: self.actor.cmac.clone(),
+            critic: self.critic.clone(),
+        })
+    }
+
+    /// Restore what `save` wrote, refusing CMACs of another shape.
+    pub fn load(&mut self, state: &serde_json::Value, what: &str) -> Result<(), ControlError> {
+        let saved: ActorCriticState = from_json(state, what)?;
+        same_shape(&saved.actor, &self.actor.cmac, &format!("{what} actor"))?;
+        same_shape(
+            saved.critic.cmac(),
+            self.critic.cmac(),
+            &format!("{what} critic"),
+        )?;
+        self.actor.cmac = saved.actor;
+        self.critic = saved.critic;
+        Ok(())
+    }
 }

@@ -10,20 +10,18 @@
 //! while |posture| is within pi/20, falls linearly to -1 as it approaches pi/5, and is -1 at
 //! any failure (terminal).
 
-use super::{load_actor_critic, save_actor_critic, violation_reinforcement};
+use super::ActorCritic;
 use crate::context::StepContext;
 use crate::correction::{build_cmac, proposal_for, support_ankle_and_hips, CorrectionCmac};
 use crate::error::ControlError;
-use crate::guardian::{Guardian, Proposal};
+use crate::guardian::{Guardian, GuardianRole, Proposal};
 use crate::scenario::PostureParams;
 use biped_learn::TdCritic;
 use biped_robot::{FailureReason, LEG_JOINTS};
 
 pub struct PostureGuardian {
     params: PostureParams,
-    actor: CorrectionCmac,
-    critic: TdCritic,
-    acting: bool,
+    core: ActorCritic,
     /// The first PD teacher of Figure 12 (pre-training only): gains on posture and its rate,
     /// and the control period for the rate.
     ankle_teacher: Option<(f64, f64, f64)>,
@@ -45,9 +43,7 @@ impl PostureGuardian {
         )?;
         Ok(PostureGuardian {
             params: params.clone(),
-            actor,
-            critic,
-            acting: false,
+            core: ActorCritic::new(actor, critic),
             ankle_teacher: None,
         })
     }
@@ -71,14 +67,19 @@ impl Guardian for PostureGuardian {
         "posture"
     }
 
+    fn role(&self) -> GuardianRole {
+        GuardianRole::Posture
+    }
+
     fn act(&mut self, ctx: &StepContext) -> Result<Option<Proposal>, ControlError> {
-        self.acting = self.violated(ctx);
-        if !self.acting {
-            self.actor.clear();
+        if !self.violated(ctx) {
+            self.core.stand_down();
             return Ok(None);
         }
+        self.core.acting = true;
         let joints = support_ankle_and_hips(ctx.support_leg);
         let values = self
+            .core
             .actor
             .propose(&ctx.posture_history_rad, &joints, &ctx.cpg_rad)?;
         let mut p = proposal_for(&joints, &values);
@@ -92,7 +93,7 @@ impl Guardian for PostureGuardian {
     }
 
     fn acting(&self) -> bool {
-        self.acting
+        self.core.acting
     }
 
     fn critique(
@@ -100,41 +101,31 @@ impl Guardian for PostureGuardian {
         ctx: &StepContext,
         failure: Option<FailureReason>,
     ) -> Result<Option<f64>, ControlError> {
-        let x = ctx.posture_history_rad;
-        let td = match failure {
-            Some(_) => self.critic.terminal(-1.0)?,
-            None => {
-                let excess = ctx.sensors.posture_rad.abs() - self.params.threshold_rad;
-                let r = violation_reinforcement(
-                    excess,
-                    self.params.clip_rad - self.params.threshold_rad,
-                    self.critic.gamma(),
-                );
-                self.critic.step(&x, r)?
-            }
-        };
+        let excess = ctx.sensors.posture_rad.abs() - self.params.threshold_rad;
+        let span = self.params.clip_rad - self.params.threshold_rad;
+        let td = self
+            .core
+            .critique(&ctx.posture_history_rad, excess, span, failure)?;
         Ok(Some(td))
     }
 
     fn learn(&mut self, applied_rad: &[f64; LEG_JOINTS], r_hat: f64) -> Result<(), ControlError> {
-        self.actor.learn(applied_rad, r_hat)
+        self.core.learn(applied_rad, r_hat)
     }
 
     fn set_learning(&mut self, on: bool) {
-        self.critic.set_learning(on);
+        self.core.set_learning(on);
     }
 
     fn begin_episode(&mut self, _ctx: &StepContext) {
-        self.critic.reset_episode();
-        self.actor.clear();
-        self.acting = false;
+        self.core.begin_episode();
     }
 
     fn save(&self) -> serde_json::Value {
-        save_actor_critic(&self.actor, &self.critic)
+        self.core.save()
     }
 
     fn load(&mut self, state: &serde_json::Value) -> Result<(), ControlError> {
-        load_actor_critic(state, &mut self.actor, &mut self.critic, "posture guardian")
+        self.core.load(state, "posture guardian")
     }
 }

@@ -28,7 +28,7 @@
 use crate::context::StepContext;
 use crate::error::ControlError;
 use crate::gait::{ideal_foot, leg_phase};
-use crate::guardian::Guardian;
+use crate::guardian::{Guardian, GuardianRole};
 use crate::scenario::StepParams;
 use biped_robot::{FailureReason, Leg};
 
@@ -103,6 +103,10 @@ impl StepGuardian {
 impl Guardian for StepGuardian {
     fn name(&self) -> &'static str {
         "step"
+    }
+
+    fn role(&self) -> GuardianRole {
+        GuardianRole::StepObstacles
     }
 
     fn critique(
