@@ -1,4 +1,4 @@
-//! The physics step's accuracy benchmark (issue 9, item 4): a learned controller, frozen, walks
+//! The physics step's accuracy benchmark: a learned controller, frozen, walks
 //! the 80 s target walk at the default physics step (2 ms) and at finer ones down to a 0.25 ms
 //! reference, and the walk's gait, contact forces and energy are compared against the
 //! reference's. Figures in results/BENCHMARKS.md ("Accuracy of the 2 ms step").

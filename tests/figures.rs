@@ -1,4 +1,4 @@
-//! `biped figures` (issue 15): every data figure of the paper from one scenario and seed,
+//! `biped figures`: every data figure of the paper from one scenario and seed,
 //! into one directory with an index.md; `--only` picks some and runs only what they need;
 //! the same seed gives the same CSV bytes; bad figure numbers are refused.
 

@@ -1,4 +1,4 @@
-//! The README's main command learns, and what it learns walks frozen (issue 10): `biped learn
+//! The README's main command learns, and what it learns walks frozen: `biped learn
 //! --sim` on the embedded default scenario and its seed exits 0 with `learned: true` and three
 //! confirmation walks of the target, and `biped eval` of its checkpoint (learning and search
 //! off, start states of its own) walks the target too. If learning stops working on the

@@ -1,5 +1,5 @@
 //! The command line as a new user meets it with interruptions, reused output directories,
-//! full disks and flags that would do nothing (issue 12): every signal stops a run at once
+//! full disks and flags that would do nothing: every signal stops a run at once
 //! with its outputs saved and exit 130, nothing earlier is silently replaced or mixed, each
 //! exit code is the README's, and each error is said once.
 

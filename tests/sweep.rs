@@ -1,4 +1,4 @@
-//! Sweeps (issue 11): `bench` and `ablate` on several threads write the same tables as on one,
+//! Sweeps: `bench` and `ablate` on several threads write the same tables as on one,
 //! wall times aside; `--shard K/N` slices joined by `biped merge` write the unsharded sweep's
 //! table, and merge refuses a set of shards it cannot join whole, naming what is wrong.
 

@@ -1,4 +1,4 @@
-//! A world that pushes back, through the command line (issue 9): `biped sim --controller stand`
+//! A world that pushes back, through the command line: `biped sim --controller stand`
 //! rides out a small shove at the torso and falls, saying why, under a large one, forward or
 //! back; and the honest robot's bad input (a negative current limit, a slope past 15 degrees,
 //! a push after the run ends, a physics step that would never finish) is refused with exit 2

@@ -1,4 +1,4 @@
-//! `biped ablate`: the architecture's claim, tested (issue 5): do the guardians and the
+//! `biped ablate`: the architecture's claim (sections 1 and 5), tested: do the guardians and the
 //! pre-training make learning faster? Each variant of the scenario is learned from the same
 //! seeds, and a table gives, per run, whether it learned, the simulated hours and wall time
 //! it took, its episodes and its longest walk.

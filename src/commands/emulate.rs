@@ -1,4 +1,4 @@
-//! `biped emulate`: a robot behind a pseudo-terminal (issue 6). It prints the path of the
+//! `biped emulate`: a robot behind a pseudo-terminal (the robot of section 2). It prints the path of the
 //! robot's end on its first line of stdout, then answers the wire protocol of
 //! crates/hw/PROTOCOL.md exactly as a robot does, with a simulator behind it whose robot is
 //! `scenarios/hardware.json`'s: not the learning simulator's, but one that differs as a real

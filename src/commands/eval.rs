@@ -1,4 +1,4 @@
-//! `biped eval`: walk a learned controller with learning off and sigma = 0 (issue 5), and
+//! `biped eval`: walk a learned controller with learning off and sigma = 0, and
 //! measure and draw the walk: the foot positions of Figures 15-18, the body height and
 //! posture of Figures 22-23, the learned joint commands of Figures 19-21, a chronophotograph
 //! and an animated GIF, and a summary of the gait (speed, steps, step length, period, step

@@ -1,4 +1,4 @@
-//! `biped figures` (issue 15): every figure of Benbrahim & Franklin (1997) that plots data,
+//! `biped figures`: every figure of Benbrahim & Franklin (1997) that plots data,
 //! from one scenario and one seed, into one directory, with an `index.md` that puts each
 //! picture beside the paper's caption and what the paper says it shows, then what ours shows
 //! in numbers computed from this run's tables.

@@ -1,4 +1,4 @@
-//! `biped learn --sim` (issue 5) and `biped learn --hw PORT` (issue 6): the learning run of
+//! `biped learn --sim` and `biped learn --hw PORT`: the learning run of
 //! sections 4.2-4.3, with its learning curve (Figure 13 in simulation, Figure 14 on
 //! hardware), the posture intervention frequency (Figure 24), checkpoints and a summary.
 //!

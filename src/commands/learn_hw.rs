@@ -1,4 +1,4 @@
-//! `biped learn --hw PORT` and `biped eval --hw PORT` (issue 6, section 4.3): the controller
+//! `biped learn --hw PORT` and `biped eval --hw PORT` (section 4.3): the controller
 //! learned in simulation moves to a robot on a serial port and, with the help of the
 //! bang-bang posture controller (switched on here whatever the scenario says), learns on it.
 //! Walking time and dead time (the restarts after falls) are counted apart, as in Figure 14.

@@ -1,4 +1,4 @@
-//! `biped sim`: the simulated robot under a fixed controller (issue 2): hold the standing
+//! `biped sim`: the simulated robot under a fixed controller: hold the standing
 //! pose, or sway the joints slowly, recording every control period. Exit 0 when the robot
 //! stayed up for the whole duration, 1 when it fell (with `--motors-off` too: the run shows
 //! the fall, the robot did not stand).

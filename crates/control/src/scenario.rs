@@ -30,6 +30,31 @@ pub struct GaitParams {
     pub ramp_s: f64,
 }
 
+impl GaitParams {
+    /// Check this section's values (the period against the control period).
+    pub(crate) fn validate(&self, c: &Check, control_period_s: f64) -> Result<(), ScenarioError> {
+        c.within(
+            "step_length_m",
+            self.step_length_m,
+            -0.1,
+            0.3,
+            "m (the CPG's step length range, section 4.1)",
+        )?;
+        c.positive(
+            "period_s",
+            self.period_s,
+            2.0,
+            "s (the CPG's period range, section 4.1)",
+        )?;
+        c.within("step_height_m", self.step_height_m, 0.0, 0.2, "m")?;
+        c.within("ramp_s", self.ramp_s, 0.0, 60.0, "s")?;
+        if self.period_s < 4.0 * control_period_s {
+            return Err(c.error("period_s", "must span at least four control periods"));
+        }
+        Ok(())
+    }
+}
+
 /// Size of one CMAC: a resolution per input and a number of layers. The inputs and their
 /// ranges are fixed by the paper; the sizes are for the user to change.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -89,6 +114,23 @@ pub struct CpgParams {
     pub teacher_trust_delay_s: f64,
 }
 
+impl CpgParams {
+    /// Check this section's values.
+    pub(crate) fn validate(&self, c: &Check) -> Result<(), ScenarioError> {
+        size_ok(&c.at("size"), &self.size, 3)?;
+        c.within("alpha", self.alpha, 0.0, 1.0, "")?;
+        c.within("supervised_alpha", self.supervised_alpha, 0.0, 1.0, "")?;
+        c.within(
+            "teacher_trust_delay_s",
+            self.teacher_trust_delay_s,
+            0.0,
+            10.0,
+            "s",
+        )?;
+        Ok(())
+    }
+}
+
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum GuardianLearning {
@@ -110,6 +152,23 @@ pub struct PostureParams {
     pub critic: CriticParams,
 }
 
+impl PostureParams {
+    /// Check this section's values.
+    pub(crate) fn validate(&self, c: &Check) -> Result<(), ScenarioError> {
+        c.positive("clip_rad", self.clip_rad, 1.5, "rad")?;
+        c.positive(
+            "threshold_rad",
+            self.threshold_rad,
+            self.clip_rad,
+            "rad (below clip_rad)",
+        )?;
+        size_ok(&c.at("size"), &self.size, 3)?;
+        c.within("alpha", self.alpha, 0.0, 1.0, "")?;
+        critic_ok(&c.at("critic"), &self.critic, 3)?;
+        Ok(())
+    }
+}
+
 /// The body height guardian (section 3.2, Figure 6).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -124,6 +183,26 @@ pub struct HeightParams {
     pub size: CmacSize,
     pub alpha: f64,
     pub critic: CriticParams,
+}
+
+impl HeightParams {
+    /// Check this section's values.
+    pub(crate) fn validate(&self, c: &Check) -> Result<(), ScenarioError> {
+        c.positive("band_m", self.band_m, 0.5, "m")?;
+        c.positive("average_time_s", self.average_time_s, 600.0, "s")?;
+        let [lo, hi] = self.height_range_m;
+        c.within("height_range_m[0]", lo, 0.0, 5.0, "m")?;
+        if !(hi.is_finite() && hi > lo && hi <= 5.0) {
+            return Err(c.error(
+                "height_range_m[1]",
+                format!("= {hi}: must exceed height_range_m[0] = {lo} and be at most 5 m"),
+            ));
+        }
+        size_ok(&c.at("size"), &self.size, 2)?;
+        c.within("alpha", self.alpha, 0.0, 1.0, "")?;
+        critic_ok(&c.at("critic"), &self.critic, 2)?;
+        Ok(())
+    }
 }
 
 /// The step constraint (section 3.2, Figure 7): imaginary obstacles moving at the desired
@@ -141,6 +220,35 @@ pub struct StepParams {
     pub min_obstacle_length_m: f64,
 }
 
+impl StepParams {
+    /// Check this section's values.
+    pub(crate) fn validate(&self, c: &Check) -> Result<(), ScenarioError> {
+        c.within("obstacle_height_m", self.obstacle_height_m, 0.0, 0.2, "m")?;
+        c.within(
+            "obstacle_length_per_step",
+            self.obstacle_length_per_step,
+            0.0,
+            0.95,
+            "(a fraction of S; the gaps must stay open)",
+        )?;
+        c.within(
+            "obstacle_length_offset_m",
+            self.obstacle_length_offset_m,
+            0.0,
+            0.2,
+            "m",
+        )?;
+        c.within(
+            "min_obstacle_length_m",
+            self.min_obstacle_length_m,
+            0.0,
+            0.2,
+            "m",
+        )?;
+        Ok(())
+    }
+}
+
 /// The energy constraint (section 3.2).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -148,6 +256,14 @@ pub struct EnergyParams {
     pub enabled: bool,
     /// Reinforcement = -(energy in the control period) / this.
     pub energy_scale_j: f64,
+}
+
+impl EnergyParams {
+    /// Check this section's values.
+    pub(crate) fn validate(&self, c: &Check) -> Result<(), ScenarioError> {
+        c.positive("energy_scale_j", self.energy_scale_j, 1e6, "J")?;
+        Ok(())
+    }
 }
 
 /// The bang-bang posture controller added for the hardware (section 4.3).
@@ -162,6 +278,22 @@ pub struct BangBangParams {
     /// Magnitude of its initial action at the hips (it learns from there).
     pub hip_action_rad: f64,
     pub alpha: f64,
+}
+
+impl BangBangParams {
+    /// Check this section's values (its threshold against the posture guardian's clip).
+    pub(crate) fn validate(&self, c: &Check, posture_clip_rad: f64) -> Result<(), ScenarioError> {
+        c.positive(
+            "threshold_rad",
+            self.threshold_rad,
+            posture_clip_rad,
+            "rad (below posture.clip_rad)",
+        )?;
+        size_ok(&c.at("size"), &self.size, 3)?;
+        c.within("hip_action_rad", self.hip_action_rad, 0.0, 0.5, "rad")?;
+        c.within("alpha", self.alpha, 0.0, 1.0, "")?;
+        Ok(())
+    }
 }
 
 /// Weights of the total critic (Figure 10): a weighted average of the guardians' critics.
@@ -223,6 +355,54 @@ pub struct ActorParams {
     /// The episode search's settings (used with `search = episode`).
     #[serde(default)]
     pub episode_search: EpisodeSearchSettings,
+}
+
+impl ActorParams {
+    /// Check this section's values (the filter against the control rate).
+    pub(crate) fn validate(&self, c: &Check, control_period_s: f64) -> Result<(), ScenarioError> {
+        let s = &self.ssr;
+        c.at("ssr")
+            .positive("lambda", s.lambda, 0.999_999, "(below 1)")?;
+        c.at("ssr")
+            .positive("gamma", s.gamma, 0.999_999, "(below 1)")?;
+        c.at("ssr").within("k", s.k, 0.0, 100.0, "")?;
+        let v = &self.srv;
+        c.at("srv").positive("rho", v.rho, 1.0, "")?;
+        c.at("srv").within("k", v.k, 0.0, 100.0, "")?;
+        c.at("srv")
+            .positive("sigma_floor", v.sigma_floor, 1.0, "rad")?;
+        c.within(
+            "exploration_time_constant_s",
+            self.exploration_time_constant_s,
+            0.0,
+            10.0,
+            "s",
+        )?;
+        c.positive("max_increment_rad", self.max_increment_rad, 1.0, "rad")?;
+        let e = &self.episode_search;
+        let ce = c.at("episode_search");
+        ce.positive("lambda", e.lambda, 0.999_999, "(below 1)")?;
+        ce.positive("gamma", e.gamma, 0.999_999, "(below 1)")?;
+        ce.within("k", e.k, 0.0, 1.0, "rad per unit of sigma")?;
+        ce.within("sigma_init", e.sigma_init, 0.0, 100.0, "")?;
+        ce.within("alpha", e.alpha, 0.0, 10.0, "")?;
+        ce.within(
+            "cost_of_transport_weight",
+            e.cost_of_transport_weight,
+            0.0,
+            10.0,
+            "reinforcement per unit of cost of transport",
+        )?;
+        ce.within("trust_region_rad", e.trust_region_rad, 0.0, 0.5, "rad")?;
+        let nyquist = 0.5 / control_period_s;
+        c.positive(
+            "filter_cutoff_hz",
+            self.filter_cutoff_hz,
+            nyquist,
+            "Hz (up to half the control rate)",
+        )?;
+        Ok(())
+    }
 }
 
 /// See `ActorParams::search`.
@@ -308,6 +488,57 @@ pub struct PretrainParams {
     pub critic_switch_mean_s: f64,
 }
 
+impl PretrainParams {
+    /// Check this section's values.
+    pub(crate) fn validate(&self, c: &Check) -> Result<(), ScenarioError> {
+        let p = self;
+        for (name, [a, b], lo, hi) in [
+            ("cpg_step_lengths_m", p.cpg_step_lengths_m, -0.1, 0.3),
+            ("cpg_periods_s", p.cpg_periods_s, 0.05, 2.0),
+        ] {
+            if !(a.is_finite() && b.is_finite() && a >= lo && b <= hi && a < b) {
+                return Err(c.error(
+                    name,
+                    format!("= [{a}, {b}]: must be an increasing pair within [{lo}, {hi}]"),
+                ));
+            }
+        }
+        c.count("cpg_grid_points", p.cpg_grid_points as u64, 2, 1000)?;
+        c.count("cpg_phase_samples", p.cpg_phase_samples as u64, 4, 10_000)?;
+        c.count("cpg_epochs", p.cpg_epochs as u64, 1, 10_000)?;
+        c.positive("cpg_alpha", p.cpg_alpha, 1.0, "")?;
+        c.within("posture_sim_s", p.posture_sim_s, 0.0, 36_000.0, "s")?;
+        c.within("posture_alpha", p.posture_alpha, 0.0, 1.0, "")?;
+        c.within(
+            "posture_disturbance_rad",
+            p.posture_disturbance_rad,
+            0.0,
+            0.5,
+            "rad",
+        )?;
+        c.within(
+            "ankle_teacher_kp",
+            p.ankle_teacher_kp,
+            0.0,
+            100.0,
+            "rad/rad",
+        )?;
+        c.within(
+            "ankle_teacher_kd",
+            p.ankle_teacher_kd,
+            0.0,
+            10.0,
+            "rad s/rad",
+        )?;
+        c.within("step_teacher_kp", p.step_teacher_kp, 0.0, 10.0, "m/rad")?;
+        c.within("step_teacher_kd", p.step_teacher_kd, 0.0, 10.0, "m s/rad")?;
+        c.within("critic_sim_s", p.critic_sim_s, 0.0, 36_000.0, "s")?;
+        c.within("critic_sigma_rad", p.critic_sigma_rad, 0.0, 0.5, "rad")?;
+        c.positive("critic_switch_mean_s", p.critic_switch_mean_s, 600.0, "s")?;
+        Ok(())
+    }
+}
+
 /// The learning run (sections 4.2-4.3).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -332,6 +563,30 @@ pub struct LearningParams {
     /// scenario; `crate::randomise`).
     #[serde(default)]
     pub randomised: RandomisedLearning,
+}
+
+impl LearningParams {
+    /// Check this section's values (the target walk against the gait's ramp).
+    pub(crate) fn validate(&self, c: &Check, ramp_s: f64) -> Result<(), ScenarioError> {
+        let l = self;
+        c.positive("target_walk_s", l.target_walk_s, 36_000.0, "s")?;
+        if l.target_walk_s < 2.0 * ramp_s {
+            return Err(c.error(
+                "target_walk_s",
+                format!(
+                    "must allow the step-length ramp up and down (2 x gait.ramp_s = {} s)",
+                    2.0 * ramp_s
+                ),
+            ));
+        }
+        c.positive("max_sim_hours", l.max_sim_hours, 1000.0, "h")?;
+        c.count("average_episodes", l.average_episodes as u64, 1, 100_000)?;
+        c.positive("checkpoint_every_sim_s", l.checkpoint_every_sim_s, 1e6, "s")?;
+        c.count("confirmation_walks", l.confirmation_walks as u64, 1, 1000)?;
+        c.within("continue_sim_hours", l.continue_sim_hours, 0.0, 1000.0, "h")?;
+        l.randomised.validate(&c.at("randomised"))?;
+        Ok(())
+    }
 }
 
 /// A whole scenario.
@@ -439,112 +694,29 @@ impl Scenario {
             self.robot.control_period_s,
             self.robot.pid_period_s,
         )?;
-        let c = top.at("gait");
-        c.within(
-            "step_length_m",
-            self.gait.step_length_m,
-            -0.1,
-            0.3,
-            "m (the CPG's step length range, section 4.1)",
-        )?;
-        c.positive(
-            "period_s",
-            self.gait.period_s,
-            2.0,
-            "s (the CPG's period range, section 4.1)",
-        )?;
-        c.within("step_height_m", self.gait.step_height_m, 0.0, 0.2, "m")?;
-        c.within("ramp_s", self.gait.ramp_s, 0.0, 60.0, "s")?;
-        if self.gait.period_s < 4.0 * self.robot.control_period_s {
-            return Err(c.error("period_s", "must span at least four control periods"));
-        }
-        let c = top.at("cpg");
-        size_ok(&c.at("size"), &self.cpg.size, 3)?;
-        c.within("alpha", self.cpg.alpha, 0.0, 1.0, "")?;
-        c.within("supervised_alpha", self.cpg.supervised_alpha, 0.0, 1.0, "")?;
-        c.within(
-            "teacher_trust_delay_s",
-            self.cpg.teacher_trust_delay_s,
-            0.0,
-            10.0,
-            "s",
-        )?;
-        let c = top.at("posture");
-        c.positive("clip_rad", self.posture.clip_rad, 1.5, "rad")?;
-        c.positive(
-            "threshold_rad",
-            self.posture.threshold_rad,
-            self.posture.clip_rad,
-            "rad (below clip_rad)",
-        )?;
-        size_ok(&c.at("size"), &self.posture.size, 3)?;
-        c.within("alpha", self.posture.alpha, 0.0, 1.0, "")?;
-        critic_ok(&c.at("critic"), &self.posture.critic, 3)?;
-        let c = top.at("height");
-        c.positive("band_m", self.height.band_m, 0.5, "m")?;
-        c.positive("average_time_s", self.height.average_time_s, 600.0, "s")?;
-        let [lo, hi] = self.height.height_range_m;
-        c.within("height_range_m[0]", lo, 0.0, 5.0, "m")?;
-        if !(hi.is_finite() && hi > lo && hi <= 5.0) {
-            return Err(c.error(
-                "height_range_m[1]",
-                format!("= {hi}: must exceed height_range_m[0] = {lo} and be at most 5 m"),
-            ));
-        }
-        size_ok(&c.at("size"), &self.height.size, 2)?;
-        c.within("alpha", self.height.alpha, 0.0, 1.0, "")?;
-        critic_ok(&c.at("critic"), &self.height.critic, 2)?;
-        let c = top.at("step");
-        c.within(
-            "obstacle_height_m",
-            self.step.obstacle_height_m,
-            0.0,
-            0.2,
-            "m",
-        )?;
-        c.within(
-            "obstacle_length_per_step",
-            self.step.obstacle_length_per_step,
-            0.0,
-            0.95,
-            "(a fraction of S; the gaps must stay open)",
-        )?;
-        c.within(
-            "obstacle_length_offset_m",
-            self.step.obstacle_length_offset_m,
-            0.0,
-            0.2,
-            "m",
-        )?;
-        c.within(
-            "min_obstacle_length_m",
-            self.step.min_obstacle_length_m,
-            0.0,
-            0.2,
-            "m",
-        )?;
-        top.at("energy")
-            .positive("energy_scale_j", self.energy.energy_scale_j, 1e6, "J")?;
-        let c = top.at("bang_bang");
-        c.positive(
-            "threshold_rad",
-            self.bang_bang.threshold_rad,
-            self.posture.clip_rad,
-            "rad (below posture.clip_rad)",
-        )?;
-        size_ok(&c.at("size"), &self.bang_bang.size, 3)?;
-        c.within(
-            "hip_action_rad",
-            self.bang_bang.hip_action_rad,
-            0.0,
-            0.5,
-            "rad",
-        )?;
-        c.within("alpha", self.bang_bang.alpha, 0.0, 1.0, "")?;
+        self.gait
+            .validate(&top.at("gait"), self.robot.control_period_s)?;
+        self.cpg.validate(&top.at("cpg"))?;
+        self.posture.validate(&top.at("posture"))?;
+        self.height.validate(&top.at("height"))?;
+        self.step.validate(&top.at("step"))?;
+        self.energy.validate(&top.at("energy"))?;
+        self.bang_bang
+            .validate(&top.at("bang_bang"), self.posture.clip_rad)?;
         if !self.any_guardian_or_learning() {
             return Err(top.error("posture.enabled", "every peripheral controller is switched off, or nothing can learn (every learning rate is 0): refused"));
         }
-        let c = top.at("critic");
+        self.validate_critic_weights(&top.at("critic"))?;
+        self.actor
+            .validate(&top.at("actor"), self.robot.control_period_s)?;
+        self.pretrain.validate(&top.at("pretrain"))?;
+        self.learning
+            .validate(&top.at("learning"), self.gait.ramp_s)?;
+        top.why(self, &self.why)
+    }
+
+    /// The critic weights (section 3.3), against which guardians are enabled.
+    fn validate_critic_weights(&self, c: &Check) -> Result<(), ScenarioError> {
         for (name, w) in [
             ("posture", self.critic.posture),
             ("height", self.critic.height),
@@ -576,117 +748,7 @@ impl Scenario {
                 format!("energy and step weigh {:.1} % of the total critic: section 3.3 keeps them under 5 %", 100.0 * minor / total),
             ));
         }
-        let c = top.at("actor");
-        let s = &self.actor.ssr;
-        c.at("ssr")
-            .positive("lambda", s.lambda, 0.999_999, "(below 1)")?;
-        c.at("ssr")
-            .positive("gamma", s.gamma, 0.999_999, "(below 1)")?;
-        c.at("ssr").within("k", s.k, 0.0, 100.0, "")?;
-        let v = &self.actor.srv;
-        c.at("srv").positive("rho", v.rho, 1.0, "")?;
-        c.at("srv").within("k", v.k, 0.0, 100.0, "")?;
-        c.at("srv")
-            .positive("sigma_floor", v.sigma_floor, 1.0, "rad")?;
-        c.within(
-            "exploration_time_constant_s",
-            self.actor.exploration_time_constant_s,
-            0.0,
-            10.0,
-            "s",
-        )?;
-        c.positive(
-            "max_increment_rad",
-            self.actor.max_increment_rad,
-            1.0,
-            "rad",
-        )?;
-        let e = &self.actor.episode_search;
-        let ce = c.at("episode_search");
-        ce.positive("lambda", e.lambda, 0.999_999, "(below 1)")?;
-        ce.positive("gamma", e.gamma, 0.999_999, "(below 1)")?;
-        ce.within("k", e.k, 0.0, 1.0, "rad per unit of sigma")?;
-        ce.within("sigma_init", e.sigma_init, 0.0, 100.0, "")?;
-        ce.within("alpha", e.alpha, 0.0, 10.0, "")?;
-        ce.within(
-            "cost_of_transport_weight",
-            e.cost_of_transport_weight,
-            0.0,
-            10.0,
-            "reinforcement per unit of cost of transport",
-        )?;
-        ce.within("trust_region_rad", e.trust_region_rad, 0.0, 0.5, "rad")?;
-        let nyquist = 0.5 / self.robot.control_period_s;
-        c.positive(
-            "filter_cutoff_hz",
-            self.actor.filter_cutoff_hz,
-            nyquist,
-            "Hz (up to half the control rate)",
-        )?;
-        let c = top.at("pretrain");
-        let p = &self.pretrain;
-        for (name, [a, b], lo, hi) in [
-            ("cpg_step_lengths_m", p.cpg_step_lengths_m, -0.1, 0.3),
-            ("cpg_periods_s", p.cpg_periods_s, 0.05, 2.0),
-        ] {
-            if !(a.is_finite() && b.is_finite() && a >= lo && b <= hi && a < b) {
-                return Err(c.error(
-                    name,
-                    format!("= [{a}, {b}]: must be an increasing pair within [{lo}, {hi}]"),
-                ));
-            }
-        }
-        c.count("cpg_grid_points", p.cpg_grid_points as u64, 2, 1000)?;
-        c.count("cpg_phase_samples", p.cpg_phase_samples as u64, 4, 10_000)?;
-        c.count("cpg_epochs", p.cpg_epochs as u64, 1, 10_000)?;
-        c.positive("cpg_alpha", p.cpg_alpha, 1.0, "")?;
-        c.within("posture_sim_s", p.posture_sim_s, 0.0, 36_000.0, "s")?;
-        c.within("posture_alpha", p.posture_alpha, 0.0, 1.0, "")?;
-        c.within(
-            "posture_disturbance_rad",
-            p.posture_disturbance_rad,
-            0.0,
-            0.5,
-            "rad",
-        )?;
-        c.within(
-            "ankle_teacher_kp",
-            p.ankle_teacher_kp,
-            0.0,
-            100.0,
-            "rad/rad",
-        )?;
-        c.within(
-            "ankle_teacher_kd",
-            p.ankle_teacher_kd,
-            0.0,
-            10.0,
-            "rad s/rad",
-        )?;
-        c.within("step_teacher_kp", p.step_teacher_kp, 0.0, 10.0, "m/rad")?;
-        c.within("step_teacher_kd", p.step_teacher_kd, 0.0, 10.0, "m s/rad")?;
-        c.within("critic_sim_s", p.critic_sim_s, 0.0, 36_000.0, "s")?;
-        c.within("critic_sigma_rad", p.critic_sigma_rad, 0.0, 0.5, "rad")?;
-        c.positive("critic_switch_mean_s", p.critic_switch_mean_s, 600.0, "s")?;
-        let c = top.at("learning");
-        let l = &self.learning;
-        c.positive("target_walk_s", l.target_walk_s, 36_000.0, "s")?;
-        if l.target_walk_s < 2.0 * self.gait.ramp_s {
-            return Err(c.error(
-                "target_walk_s",
-                format!(
-                    "must allow the step-length ramp up and down (2 x gait.ramp_s = {} s)",
-                    2.0 * self.gait.ramp_s
-                ),
-            ));
-        }
-        c.positive("max_sim_hours", l.max_sim_hours, 1000.0, "h")?;
-        c.count("average_episodes", l.average_episodes as u64, 1, 100_000)?;
-        c.positive("checkpoint_every_sim_s", l.checkpoint_every_sim_s, 1e6, "s")?;
-        c.count("confirmation_walks", l.confirmation_walks as u64, 1, 1000)?;
-        c.within("continue_sim_hours", l.continue_sim_hours, 0.0, 1000.0, "h")?;
-        l.randomised.validate(&c.at("randomised"))?;
-        top.why(self, &self.why)
+        Ok(())
     }
 
     /// Sum of the weights of the enabled critics.

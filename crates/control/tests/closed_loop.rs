@@ -1,7 +1,7 @@
 //! The whole architecture in closed loop on the simulator, from a (briefly) pre-trained
 //! checkpoint: a few seconds of learning change the weights and keep them finite, the
 //! checkpoint round-trips exactly, and a run resumed from a checkpoint continues exactly as
-//! the uninterrupted run does (the learning smoke test of issue 5).
+//! the uninterrupted run does (the learning smoke test).
 
 use biped_control::checkpoint::{Checkpoint, Stage};
 use biped_control::learning::{learn, Flow, Progress};

@@ -1,5 +1,5 @@
 //! The biped as a reinforcement-learning environment, one control period per step, in the
-//! shape of Gymnasium's `reset`/`step` (issue 14). Everything here is pure Rust; the Python
+//! shape of Gymnasium's `reset`/`step`. Everything here is pure Rust; the Python
 //! module (`crate::python`, feature `python`) only converts values.
 //!
 //! What it shares with `biped learn --sim`, by calling the same code:

@@ -1,4 +1,4 @@
-//! The biped for Python reinforcement learning (issue 14): [`env::BipedEnv`], one control
+//! The biped for Python reinforcement learning, to compare with today's methods: [`env::BipedEnv`], one control
 //! period of the simulated robot per step, observed only through its encoders, driven through
 //! the real host's target filter, rewarded from the paper's critics; and, with the `python`
 //! feature, the extension module `biped_gym._biped` that `python/` wraps as the Gymnasium

@@ -1,5 +1,5 @@
-//! The contract between the learner and a robot, simulated or real (DESIGN.md, "The contract
-//! between learner and robot"), after Gymnasium's reset/step.
+//! The contract between the learner and a robot, simulated or real (ARCHITECTURE.md, "One control
+//! period"), after Gymnasium's reset/step.
 //!
 //! `Readings` hold only what a real robot measures: encoder counts of the six leg joints and of
 //! the shoulder and hand, motor currents, the electrical energy drawn, a timestamp and status

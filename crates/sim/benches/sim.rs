@@ -1,4 +1,4 @@
-//! The simulator's speed against bare rapier2d on the same world (issue 2's benchmark; figures
+//! The simulator's speed against bare rapier2d on the same world (figures
 //! in results/BENCHMARKS.md, "## Simulator").
 //!
 //! Every case times 1000 physics steps (two simulated seconds at the paper scenario's 2 ms

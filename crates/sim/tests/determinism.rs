@@ -1,4 +1,4 @@
-//! Determinism (DESIGN.md, "Conventions that make results trustworthy"): the same scenario and
+//! Determinism (every random draw from a seeded generator): the same scenario and
 //! seed give the same trajectory bit for bit, whether from a fresh simulator or from one reset
 //! after another run, and a different seed gives a different one (the seed reaches the start
 //! perturbation and, on the emulated hardware, the encoder noise). Compared over 10 s of the sway controller: every control period's readings

@@ -91,7 +91,7 @@ fn the_balance_holds_on_the_emulated_hardware_too() {
 
 /// Newton's check over a whole run (`Simulator::weight_balance`, `summary.json`'s
 /// `weight_balance_error`): the ground's impulses on the feet and wheels equal the weight of
-/// robot and cart times the time plus their change of vertical momentum, within 1 % (issue 9),
+/// robot and cart times the time plus their change of vertical momentum, within 1 %,
 /// standing and swaying. The sway moves the weight from foot to foot and the robot up and down,
 /// so an impulse missed (a contact pair not summed, one substep's impulse kept) or the
 /// momentum left out would show there first. The robot's own share: the hands (the cart)

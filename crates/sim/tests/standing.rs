@@ -1,4 +1,4 @@
-//! Standing (issue 2): under the hold-the-standing-pose controller the paper robot stands a
+//! Standing (section 2's robot, section 4.2's failure signal): under the hold-the-standing-pose controller the paper robot stands a
 //! full minute, its posture small, its body height steady and its feet where they were put;
 //! with the motors switched off it falls, and the paper's failure signal (section 4.2,
 //! computed from the encoders as the learner sees it) goes up when the true body crosses the
