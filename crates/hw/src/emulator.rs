@@ -1,5 +1,5 @@
-//! A robot emulator (issue 6 part 4): it answers the wire protocol exactly as PROTOCOL.md says
-//! the robot's firmware does, with `biped_sim::Simulator` in place of the hardware.
+//! A robot emulator: it answers the wire protocol exactly as PROTOCOL.md says the robot's
+//! firmware does, with `biped_sim::Simulator` in place of the hardware.
 //!
 //! Each `TARGETS` packet advances the simulation one control period and is answered with the
 //! state at its end; nothing else advances it, so the emulator never depends on the wall
@@ -19,8 +19,9 @@
 
 use crate::error::HwError;
 use crate::frame::{Decoder, Frame, IDLE_GAP_MS};
+use crate::kind::MessageKind;
 use crate::message::{
-    current_to_wire, energy_to_wire, kind, AckResult, HelloReply, HostMessage, ProtocolError,
+    current_to_wire, energy_to_wire, AckResult, HelloReply, HostMessage, ProtocolError,
     RobotMessage, StateReport, WireGains, MAX_MODEL_NAME, PROTOCOL_VERSION,
 };
 use crate::port::{Port, Received};
@@ -384,7 +385,7 @@ impl Emulator {
                 }
                 self.gains[joint as usize] = Some(gains);
                 RobotMessage::Ack {
-                    acked_kind: kind::GAINS,
+                    acked_kind: MessageKind::Gains.as_byte(),
                     result: AckResult::Ok,
                 }
             }
@@ -393,7 +394,7 @@ impl Emulator {
                     self.stats.torque_on_commands += 1;
                     if self.fault {
                         return RobotMessage::Ack {
-                            acked_kind: kind::TORQUE,
+                            acked_kind: MessageKind::Torque.as_byte(),
                             result: AckResult::Refused,
                         };
                     }
@@ -404,7 +405,7 @@ impl Emulator {
                 }
                 self.set_torque(on);
                 RobotMessage::Ack {
-                    acked_kind: kind::TORQUE,
+                    acked_kind: MessageKind::Torque.as_byte(),
                     result: AckResult::Ok,
                 }
             }

@@ -1,5 +1,5 @@
-//! Errors of the hardware link and the emulator (issue 6). Each names the port (device path)
-//! and what was going on, so that a message on the operator's terminal says where to look.
+//! Errors of the hardware link and the emulator. Each names the port (device path) and what
+//! was going on, so that a message on the operator's terminal says where to look.
 //! They convert into `biped_robot::RobotError` for the `Robot` trait: a robot-reported fault
 //! becomes `Fault`, a stop request or an operator abort `Interrupted`, the rest `Link`.
 

@@ -1,4 +1,4 @@
-//! Framing of the wire protocol (PROTOCOL.md, "Framing"; issue 6 part 1): a start marker,
+//! Framing of the wire protocol (PROTOCOL.md, section 3, "Framing"): a start marker,
 //! a length, a message type, a sequence number, the payload and a CRC-16, and a streaming
 //! decoder that drops corrupted or truncated frames and resynchronises on the next marker.
 //!
@@ -19,7 +19,7 @@
 //! treats every incomplete candidate as false and delivers the good frames it was hiding.
 
 use crate::crc::crc16;
-use crate::message::payload_len_allowed;
+use crate::kind::payload_len_allowed;
 use serde::Serialize;
 
 /// The two bytes that start every frame.
@@ -28,8 +28,9 @@ pub const START: [u8; 2] = [0xA5, 0x5A];
 pub const HEADER_LEN: usize = 5;
 /// The CRC-16 at the end.
 pub const CRC_LEN: usize = 2;
-/// The longest payload any message may carry (a handshake reply with a 64-byte model name).
-pub const MAX_PAYLOAD: usize = 80;
+// The payload limit belongs with the length rule of each type (`kind`); it is part of the
+// framing too (`len` is 0 to 80), so it is named here as well.
+pub use crate::kind::MAX_PAYLOAD;
 /// The longest frame on the wire.
 pub const MAX_FRAME: usize = HEADER_LEN + MAX_PAYLOAD + CRC_LEN;
 /// A receiver holding an incomplete frame that has had no byte for this long calls
@@ -42,6 +43,8 @@ pub const IDLE_GAP_MS: u64 = 10;
 /// One frame whose CRC checked: its message type, sequence number and payload.
 #[derive(Debug, Clone, PartialEq, Eq)]
 pub struct Frame {
+    /// The type byte as received: an unknown type is still a good frame (answered
+    /// "unsupported"), so it is not narrowed to a `MessageKind` here.
     pub kind: u8,
     pub seq: u8,
     pub payload: Vec<u8>,
@@ -217,15 +220,15 @@ fn find_start(buf: &[u8]) -> usize {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::message::kind;
+    use crate::kind::MessageKind;
 
     fn ping(seq: u8) -> Vec<u8> {
-        encode_frame(kind::PING, seq, &[]).unwrap()
+        encode_frame(MessageKind::Ping.as_byte(), seq, &[]).unwrap()
     }
 
     #[test]
     fn a_frame_round_trips_byte_by_byte() {
-        let bytes = encode_frame(kind::TORQUE, 9, &[1]).unwrap();
+        let bytes = encode_frame(MessageKind::Torque.as_byte(), 9, &[1]).unwrap();
         let mut d = Decoder::new();
         for (i, b) in bytes.iter().enumerate() {
             assert_eq!(
@@ -238,7 +241,7 @@ mod tests {
         assert_eq!(
             d.next_frame(),
             Some(Frame {
-                kind: kind::TORQUE,
+                kind: MessageKind::Torque.as_byte(),
                 seq: 9,
                 payload: vec![1]
             })
@@ -263,7 +266,7 @@ mod tests {
 
     #[test]
     fn a_truncated_frame_does_not_swallow_the_next() {
-        let full = encode_frame(kind::TARGETS, 3, &[7; 24]).unwrap();
+        let full = encode_frame(MessageKind::Targets.as_byte(), 3, &[7; 24]).unwrap();
         let mut d = Decoder::new();
         d.push(&full[..10]);
         d.push(&ping(4));
@@ -282,7 +285,7 @@ mod tests {
     #[test]
     fn a_length_not_allowed_for_the_type_is_rejected_without_waiting() {
         let mut d = Decoder::new();
-        d.push(&[0xA5, 0x5A, 60, kind::PING, 0]);
+        d.push(&[0xA5, 0x5A, 60, MessageKind::Ping.as_byte(), 0]);
         d.push(&ping(5));
         assert_eq!(d.next_frame().map(|f| f.seq), Some(5));
         assert_eq!(d.stats().bad_headers, 1);

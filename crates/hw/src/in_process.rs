@@ -1,5 +1,5 @@
-//! The emulated robot in the host's own process (issue 15, for the paper's Figure 14 in
-//! `biped figures`): a [`Port`] whose other end is an [`Emulator`]'s protocol engine, so that
+//! The emulated robot in the host's own process, for the paper's Figure 14 in
+//! `biped figures`: a [`Port`] whose other end is an [`Emulator`]'s protocol engine, so that
 //! `SerialRobot` drives `scenarios/hardware.json`'s robot, operator dead time on every
 //! restart included (section 4.3), with no pseudo-terminal and no second process.
 //!

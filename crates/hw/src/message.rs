@@ -1,6 +1,6 @@
-//! The messages of the wire protocol (PROTOCOL.md, "Messages"; issue 6 part 1): their type
-//! codes, payload layouts (all little-endian) and the conversion between payload bytes and
-//! typed values.
+//! The messages of the wire protocol (PROTOCOL.md, section 5, "Messages"): their payload
+//! layouts (all little-endian) and the conversion between payload bytes and typed values;
+//! their type bytes and payload sizes are [`crate::kind`]'s.
 //!
 //! Host to robot: `HELLO` (version handshake), `TARGETS` (the six leg joints' position targets
 //! in encoder counts, once per control period), `GAINS` (one joint's PID gains), `TORQUE`,
@@ -10,77 +10,19 @@
 //! status flags), `ACK` and `STOOD_UP`. Decoding checks every length and value, because bytes
 //! from the line are untrusted; an error says which message and which field.
 
-use crate::frame::{encode_frame, Frame, PayloadTooLong, MAX_PAYLOAD};
+use crate::frame::{encode_frame, Frame, PayloadTooLong};
+use crate::kind::{
+    MessageKind, ACK_LEN, GAINS_LEN, HELLO_LEN, HELLO_REPLY_FIXED_LEN, STAND_UP_LEN, STATE_LEN,
+    STOOD_UP_LEN, TARGETS_LEN, TORQUE_LEN,
+};
 use biped_robot::{Status, ENCODERS, LEG_JOINTS};
+
+// The model name's limit is defined with the length rule in `kind`; it is part of the
+// `HELLO_REPLY` layout, so it is named here as well.
+pub use crate::kind::MAX_MODEL_NAME;
 
 /// The protocol version this crate speaks; the handshake refuses any other.
 pub const PROTOCOL_VERSION: u16 = 1;
-/// The longest model name a robot may report, in UTF-8 bytes.
-pub const MAX_MODEL_NAME: usize = 64;
-
-/// Message type codes: host to robot below 0x80, robot to host from 0x80.
-pub mod kind {
-    pub const HELLO: u8 = 0x01;
-    pub const TARGETS: u8 = 0x02;
-    pub const GAINS: u8 = 0x03;
-    pub const TORQUE: u8 = 0x04;
-    pub const PING: u8 = 0x05;
-    pub const STAND_UP: u8 = 0x06;
-    pub const HELLO_REPLY: u8 = 0x81;
-    pub const STATE: u8 = 0x82;
-    pub const ACK: u8 = 0x83;
-    pub const STOOD_UP: u8 = 0x84;
-
-    /// A name for log and error messages.
-    pub fn name(kind: u8) -> &'static str {
-        match kind {
-            HELLO => "HELLO",
-            TARGETS => "TARGETS",
-            GAINS => "GAINS",
-            TORQUE => "TORQUE",
-            PING => "PING",
-            STAND_UP => "STAND_UP",
-            HELLO_REPLY => "HELLO_REPLY",
-            STATE => "STATE",
-            ACK => "ACK",
-            STOOD_UP => "STOOD_UP",
-            _ => "unknown",
-        }
-    }
-}
-
-/// Payload sizes of the fixed-size messages.
-const HELLO_LEN: usize = 2;
-const TARGETS_LEN: usize = 4 * LEG_JOINTS;
-const GAINS_LEN: usize = 1 + 5 * 4;
-const TORQUE_LEN: usize = 1;
-const STAND_UP_LEN: usize = 1 + 8;
-const HELLO_REPLY_FIXED_LEN: usize = 2 + 4 + 1 + 1 + 2;
-const STATE_LEN: usize = 4 + 4 * ENCODERS + 2 * LEG_JOINTS + 4 + 1;
-const ACK_LEN: usize = 2;
-const STOOD_UP_LEN: usize = 4;
-
-/// Whether a frame of message type `kind` may carry `len` payload bytes. Known types have
-/// their exact size (a range for `HELLO_REPLY`), so a false start marker in noise is usually
-/// rejected at its header; unknown types (a newer peer's) may carry up to `MAX_PAYLOAD` and are
-/// answered "unsupported".
-pub fn payload_len_allowed(kind: u8, len: usize) -> bool {
-    match kind {
-        kind::HELLO => len == HELLO_LEN,
-        kind::TARGETS => len == TARGETS_LEN,
-        kind::GAINS => len == GAINS_LEN,
-        kind::TORQUE => len == TORQUE_LEN,
-        kind::PING => len == 0,
-        kind::STAND_UP => len == STAND_UP_LEN,
-        kind::HELLO_REPLY => {
-            (HELLO_REPLY_FIXED_LEN + 1..=HELLO_REPLY_FIXED_LEN + MAX_MODEL_NAME).contains(&len)
-        }
-        kind::STATE => len == STATE_LEN,
-        kind::ACK => len == ACK_LEN,
-        kind::STOOD_UP => len == STOOD_UP_LEN,
-        _ => len <= MAX_PAYLOAD,
-    }
-}
 
 /// A frame whose CRC checked but whose content is not a valid message.
 #[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
@@ -270,6 +212,8 @@ pub enum RobotMessage {
     HelloReply(HelloReply),
     State(StateReport),
     Ack {
+        /// The type byte of the message acknowledged, kept raw: an unknown type is answered
+        /// with an `ACK` of its own byte (PROTOCOL.md, section 7).
         acked_kind: u8,
         result: AckResult,
     },
@@ -341,14 +285,14 @@ fn bool_byte(message: &'static str, field: &'static str, b: u8) -> Result<bool, 
 }
 
 impl HostMessage {
-    pub fn kind(&self) -> u8 {
+    pub fn kind(&self) -> MessageKind {
         match self {
-            HostMessage::Hello { .. } => kind::HELLO,
-            HostMessage::Targets { .. } => kind::TARGETS,
-            HostMessage::Gains { .. } => kind::GAINS,
-            HostMessage::Torque { .. } => kind::TORQUE,
-            HostMessage::Ping => kind::PING,
-            HostMessage::StandUp { .. } => kind::STAND_UP,
+            HostMessage::Hello { .. } => MessageKind::Hello,
+            HostMessage::Targets { .. } => MessageKind::Targets,
+            HostMessage::Gains { .. } => MessageKind::Gains,
+            HostMessage::Torque { .. } => MessageKind::Torque,
+            HostMessage::Ping => MessageKind::Ping,
+            HostMessage::StandUp { .. } => MessageKind::StandUp,
         }
     }
 
@@ -378,24 +322,24 @@ impl HostMessage {
 
     /// The whole frame with sequence number `seq`.
     pub fn encode(&self, seq: u8) -> Result<Vec<u8>, ProtocolError> {
-        Ok(encode_frame(self.kind(), seq, &self.payload())?)
+        Ok(encode_frame(self.kind().as_byte(), seq, &self.payload())?)
     }
 
     pub fn decode(frame: &Frame) -> Result<HostMessage, ProtocolError> {
         let p = frame.payload.as_slice();
         let mut r = Reader { bytes: p };
-        match frame.kind {
-            kind::HELLO => {
+        match MessageKind::from_byte(frame.kind) {
+            Some(MessageKind::Hello) => {
                 check_len("HELLO", p, HELLO_LEN)?;
                 Ok(HostMessage::Hello { version: r.u16() })
             }
-            kind::TARGETS => {
+            Some(MessageKind::Targets) => {
                 check_len("TARGETS", p, TARGETS_LEN)?;
                 Ok(HostMessage::Targets {
                     counts: std::array::from_fn(|_| r.i32()),
                 })
             }
-            kind::GAINS => {
+            Some(MessageKind::Gains) => {
                 check_len("GAINS", p, GAINS_LEN)?;
                 let joint = r.u8();
                 if joint as usize >= LEG_JOINTS {
@@ -425,17 +369,17 @@ impl HostMessage {
                 }
                 Ok(HostMessage::Gains { joint, gains })
             }
-            kind::TORQUE => {
+            Some(MessageKind::Torque) => {
                 check_len("TORQUE", p, TORQUE_LEN)?;
                 Ok(HostMessage::Torque {
                     on: bool_byte("TORQUE", "on", r.u8())?,
                 })
             }
-            kind::PING => {
+            Some(MessageKind::Ping) => {
                 check_len("PING", p, 0)?;
                 Ok(HostMessage::Ping)
             }
-            kind::STAND_UP => {
+            Some(MessageKind::StandUp) => {
                 check_len("STAND_UP", p, STAND_UP_LEN)?;
                 let has_seed = bool_byte("STAND_UP", "has_seed", r.u8())?;
                 let seed = r.u64();
@@ -443,18 +387,18 @@ impl HostMessage {
                     seed: has_seed.then_some(seed),
                 })
             }
-            other => Err(ProtocolError::UnknownType { kind: other }),
+            _ => Err(ProtocolError::UnknownType { kind: frame.kind }),
         }
     }
 }
 
 impl RobotMessage {
-    pub fn kind(&self) -> u8 {
+    pub fn kind(&self) -> MessageKind {
         match self {
-            RobotMessage::HelloReply(_) => kind::HELLO_REPLY,
-            RobotMessage::State(_) => kind::STATE,
-            RobotMessage::Ack { .. } => kind::ACK,
-            RobotMessage::StoodUp { .. } => kind::STOOD_UP,
+            RobotMessage::HelloReply(_) => MessageKind::HelloReply,
+            RobotMessage::State(_) => MessageKind::State,
+            RobotMessage::Ack { .. } => MessageKind::Ack,
+            RobotMessage::StoodUp { .. } => MessageKind::StoodUp,
         }
     }
 
@@ -503,15 +447,15 @@ impl RobotMessage {
                 });
             }
         }
-        Ok(encode_frame(self.kind(), seq, &self.payload())?)
+        Ok(encode_frame(self.kind().as_byte(), seq, &self.payload())?)
     }
 
     pub fn decode(frame: &Frame) -> Result<RobotMessage, ProtocolError> {
         let p = frame.payload.as_slice();
         let mut r = Reader { bytes: p };
-        match frame.kind {
-            kind::HELLO_REPLY => {
-                if !payload_len_allowed(kind::HELLO_REPLY, p.len()) {
+        match MessageKind::from_byte(frame.kind) {
+            Some(MessageKind::HelloReply) => {
+                if !MessageKind::HelloReply.payload_len_allowed(p.len()) {
                     return Err(ProtocolError::BadLength {
                         message: "HELLO_REPLY",
                         len: p.len(),
@@ -544,7 +488,7 @@ impl RobotMessage {
                     model,
                 }))
             }
-            kind::STATE => {
+            Some(MessageKind::State) => {
                 check_len("STATE", p, STATE_LEN)?;
                 Ok(RobotMessage::State(StateReport {
                     time_us: r.u32(),
@@ -554,7 +498,7 @@ impl RobotMessage {
                     status: StateReport::status_from_flags(r.u8()),
                 }))
             }
-            kind::ACK => {
+            Some(MessageKind::Ack) => {
                 check_len("ACK", p, ACK_LEN)?;
                 let acked_kind = r.u8();
                 let code = r.u8();
@@ -566,13 +510,13 @@ impl RobotMessage {
                 })?;
                 Ok(RobotMessage::Ack { acked_kind, result })
             }
-            kind::STOOD_UP => {
+            Some(MessageKind::StoodUp) => {
                 check_len("STOOD_UP", p, STOOD_UP_LEN)?;
                 Ok(RobotMessage::StoodUp {
                     dead_time_ms: r.u32(),
                 })
             }
-            other => Err(ProtocolError::UnknownType { kind: other }),
+            _ => Err(ProtocolError::UnknownType { kind: frame.kind }),
         }
     }
 }
@@ -621,7 +565,7 @@ mod tests {
     #[test]
     fn bad_values_are_errors_naming_the_field() {
         let f = Frame {
-            kind: kind::TORQUE,
+            kind: MessageKind::Torque.as_byte(),
             seq: 0,
             payload: vec![2],
         };
@@ -633,7 +577,7 @@ mod tests {
         let mut p = vec![6u8];
         p.extend_from_slice(&[0; 20]);
         let e = HostMessage::decode(&Frame {
-            kind: kind::GAINS,
+            kind: MessageKind::Gains.as_byte(),
             seq: 0,
             payload: p,
         })
@@ -644,7 +588,7 @@ mod tests {
         p.extend_from_slice(&f32::NAN.to_le_bytes());
         p.extend_from_slice(&[0; 16]);
         let e = HostMessage::decode(&Frame {
-            kind: kind::GAINS,
+            kind: MessageKind::Gains.as_byte(),
             seq: 0,
             payload: p,
         })
@@ -652,7 +596,7 @@ mod tests {
         .to_string();
         assert!(e.contains("kp_v_per_rad"), "{e}");
         let e = RobotMessage::decode(&Frame {
-            kind: kind::ACK,
+            kind: MessageKind::Ack.as_byte(),
             seq: 0,
             payload: vec![4, 9],
         })
@@ -660,7 +604,7 @@ mod tests {
         .to_string();
         assert!(e.contains("result") && e.contains("= 9"), "{e}");
         let e = RobotMessage::decode(&Frame {
-            kind: kind::STATE,
+            kind: MessageKind::State.as_byte(),
             seq: 0,
             payload: vec![0; 3],
         })
@@ -682,7 +626,7 @@ mod tests {
         .payload();
         *p.last_mut().unwrap() = 0xFF;
         let e = RobotMessage::decode(&Frame {
-            kind: kind::HELLO_REPLY,
+            kind: MessageKind::HelloReply.as_byte(),
             seq: 0,
             payload: p,
         })
@@ -747,7 +691,7 @@ mod tests {
                 },
             }),
             RobotMessage::Ack {
-                acked_kind: kind::GAINS,
+                acked_kind: MessageKind::Gains.as_byte(),
                 result: AckResult::Refused,
             },
             RobotMessage::StoodUp { dead_time_ms: 1 },

@@ -1,7 +1,7 @@
-//! A byte link with read timeouts (issue 6 parts 2 and 4): the serial port the host opens with
-//! the `serialport` crate, the pseudo-terminal master the emulator serves (`crate::pty`), or an
-//! in-memory link in tests. Both protocol ends are written against this trait so that the same
-//! code runs over real hardware, a pty and a test double.
+//! A byte link with read timeouts: the serial port the host opens with the `serialport` crate,
+//! the pseudo-terminal master the emulator serves (`crate::pty`), or an in-memory link in
+//! tests. Both protocol ends are written against this trait so that the same code runs over
+//! real hardware, a pty and a test double.
 
 use std::io;
 use std::time::Duration;

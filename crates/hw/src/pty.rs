@@ -1,6 +1,6 @@
-//! A pseudo-terminal pair for the robot emulator (issue 6 part 4): `biped emulate` prints the
-//! slave's path, the host opens that path as if it were the robot's serial port, and the
-//! emulator serves the master end.
+//! A pseudo-terminal pair for the robot emulator: `biped emulate` prints the slave's path, the
+//! host opens that path as if it were the robot's serial port, and the emulator serves the
+//! master end.
 //!
 //! The pair comes from `serialport::TTYPort::pair`, which sets the slave to raw mode (no echo,
 //! no newline translation: the protocol is binary). We keep our own copy of the slave open

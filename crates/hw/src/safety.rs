@@ -1,6 +1,6 @@
-//! Host-side safety of joint targets (issue 6 part 3): what the learner asks for is turned into
-//! encoder counts that are always within the joint limits of `RobotParams` and never move more
-//! than a set amount per control period, before anything is sent.
+//! Host-side safety of joint targets: what the learner asks for is turned into encoder counts
+//! that are always within the joint limits of `RobotParams` and never move more than a set
+//! amount per control period, before anything is sent.
 //!
 //! The paper's hardware learner drives a real robot whose knee has a mechanical stop (section
 //! 4.3) and whose motors, at gears of 1:17 to 1:50, can break a link; a learner's exploration

@@ -1,4 +1,4 @@
-//! The real robot behind the `Robot` trait, over a serial link (issue 6 parts 2 and 3).
+//! The real robot of the paper's section 2 behind the `Robot` trait, over a serial link.
 //!
 //! `SerialRobot::open` opens the port, performs the version handshake of PROTOCOL.md (and
 //! refuses a robot of another model than `RobotParams::model`, so that a checkpoint learned for
@@ -21,8 +21,9 @@
 
 use crate::error::HwError;
 use crate::frame::{Decoder, DecoderStats, Frame, IDLE_GAP_MS};
+use crate::kind::MessageKind;
 use crate::message::{
-    current_from_wire, energy_from_wire, kind, AckResult, HelloReply, HostMessage, RobotMessage,
+    current_from_wire, energy_from_wire, AckResult, HelloReply, HostMessage, RobotMessage,
     StateReport, WireGains, PROTOCOL_VERSION,
 };
 use crate::port::{Port, Received, SerialLink};
@@ -207,12 +208,12 @@ pub struct SerialRobot {
     read_buf: [u8; 256],
 }
 
-fn expected_reply(sent: u8) -> u8 {
+fn expected_reply(sent: MessageKind) -> MessageKind {
     match sent {
-        kind::HELLO => kind::HELLO_REPLY,
-        kind::TARGETS | kind::PING => kind::STATE,
-        kind::STAND_UP => kind::STOOD_UP,
-        _ => kind::ACK,
+        MessageKind::Hello => MessageKind::HelloReply,
+        MessageKind::Targets | MessageKind::Ping => MessageKind::State,
+        MessageKind::StandUp => MessageKind::StoodUp,
+        _ => MessageKind::Ack,
     }
 }
 
@@ -428,10 +429,7 @@ impl SerialRobot {
                     during: during.to_string(),
                 }
             } else {
-                self.io_error(
-                    &format!("write {} while {during}", kind::name(msg.kind())),
-                    e,
-                )
+                self.io_error(&format!("write {} while {during}", msg.kind().name()), e)
             });
         }
         self.stats.packets_sent += 1;
@@ -482,14 +480,17 @@ impl SerialRobot {
 
     /// The reply to the message of type `sent` numbered `seq` if `frame` is it; any other good
     /// frame is a late reply to an earlier exchange (or not a valid message) and is counted.
-    fn reply_in(&mut self, frame: &Frame, seq: u8, sent: u8) -> Option<RobotMessage> {
+    fn reply_in(&mut self, frame: &Frame, seq: u8, sent: MessageKind) -> Option<RobotMessage> {
         self.stats.packets_received += 1;
-        if frame.seq != seq || (frame.kind != expected_reply(sent) && frame.kind != kind::ACK) {
+        let kind = MessageKind::from_byte(frame.kind);
+        if frame.seq != seq
+            || (kind != Some(expected_reply(sent)) && kind != Some(MessageKind::Ack))
+        {
             self.stats.stale_replies += 1;
             return None;
         }
         match RobotMessage::decode(frame) {
-            Ok(RobotMessage::Ack { acked_kind, .. }) if acked_kind != sent => {
+            Ok(RobotMessage::Ack { acked_kind, .. }) if acked_kind != sent.as_byte() => {
                 self.stats.stale_replies += 1;
                 None
             }
@@ -519,10 +520,10 @@ impl SerialRobot {
                 self.consecutive_losses = 0;
                 if let RobotMessage::Ack { result, .. } = &reply {
                     // An ACK that is not "ok" is only a valid answer where ACK is the reply.
-                    if *result != AckResult::Ok || expected_reply(msg.kind()) != kind::ACK {
+                    if *result != AckResult::Ok || expected_reply(msg.kind()) != MessageKind::Ack {
                         return Err(HwError::Rejected {
                             port: self.port.name().to_string(),
-                            request: format!("{} while {during}", kind::name(msg.kind())),
+                            request: format!("{} while {during}", msg.kind().name()),
                             answer: format!("ACK {}", result.name()),
                         });
                     }
@@ -537,7 +538,7 @@ impl SerialRobot {
                     consecutive: self.consecutive_losses,
                     last: format!(
                         "no reply to {} within {} ms while {during}",
-                        kind::name(msg.kind()),
+                        msg.kind().name(),
                         timeout.as_millis()
                     ),
                 });
@@ -551,7 +552,7 @@ impl SerialRobot {
             RobotMessage::State(s) => Ok(s),
             other => Err(HwError::Rejected {
                 port: self.port.name().to_string(),
-                request: format!("{} while {during}", kind::name(msg.kind())),
+                request: format!("{} while {during}", msg.kind().name()),
                 answer: format!("{other:?}"),
             }),
         }

@@ -1,12 +1,13 @@
-//! Bad links (issue 6, "Bad input"): a port that does not exist, a device that does not answer
-//! the handshake, one that answers with noise, one that speaks another protocol version, and a
-//! robot of another model. Each error names the port (and, for the model, both names), and
+//! Bad links: a port that does not exist, a device that does not answer the handshake, one
+//! that answers with noise, one that speaks another protocol version, and a robot of another
+//! model. Each error names the port (and, for the model, both names), and
 //! wherever a link exists the host has sent torque off before giving up.
 
 mod common;
 
 use biped_hw::frame::Frame;
-use biped_hw::message::{kind, AckResult, HelloReply, RobotMessage};
+use biped_hw::message::{AckResult, HelloReply, RobotMessage};
+use biped_hw::MessageKind;
 use biped_hw::{EmulatorOptions, HwError, SerialOptions, SerialRobot};
 use common::{emulator_options, fake_device, paper, spawn_emulator};
 use std::time::{Duration, Instant};
@@ -21,7 +22,7 @@ fn quick() -> SerialOptions {
 fn saw_torque_off(frames: &[Frame]) -> bool {
     frames
         .iter()
-        .any(|f| f.kind == kind::TORQUE && f.payload == [0])
+        .any(|f| f.kind == MessageKind::Torque.as_byte() && f.payload == [0])
 }
 
 #[test]
@@ -52,7 +53,11 @@ fn a_silent_device_times_out_naming_the_port() {
     );
     let frames = device.join().unwrap();
     assert!(
-        frames.iter().filter(|f| f.kind == kind::HELLO).count() >= 2,
+        frames
+            .iter()
+            .filter(|f| f.kind == MessageKind::Hello.as_byte())
+            .count()
+            >= 2,
         "HELLO is repeated"
     );
     assert!(saw_torque_off(&frames), "no torque off was sent");
@@ -90,7 +95,7 @@ fn device_replying(
 ) -> (String, std::thread::JoinHandle<Vec<Frame>>) {
     let (robot, _) = paper();
     fake_device(move |f| {
-        let reply = if f.kind == kind::HELLO {
+        let reply = if f.kind == MessageKind::Hello.as_byte() {
             let mut h = HelloReply {
                 version: 1,
                 encoder_counts_per_rev: robot.encoder_counts_per_rev,
@@ -177,8 +182,8 @@ fn a_robot_that_refuses_stand_up_needs_an_operator() {
     // error naming the port, and torque stays off.
     let (robot, _) = paper();
     let (path, device) = fake_device(move |f| {
-        let reply = match f.kind {
-            kind::HELLO => RobotMessage::HelloReply(HelloReply {
+        let reply = match MessageKind::from_byte(f.kind) {
+            Some(MessageKind::Hello) => RobotMessage::HelloReply(HelloReply {
                 version: 1,
                 encoder_counts_per_rev: 2000,
                 leg_joints: 6,
@@ -186,19 +191,21 @@ fn a_robot_that_refuses_stand_up_needs_an_operator() {
                 watchdog_ms: 100,
                 model: "benbrahim-franklin-1997-biped".into(),
             }),
-            kind::PING | kind::TARGETS => RobotMessage::State(biped_hw::message::StateReport {
-                time_us: 0,
-                encoder_counts: [0; 8],
-                motor_current_10ma: [0; 6],
-                energy_uj: 0,
-                status: Default::default(),
-            }),
-            kind::STAND_UP => RobotMessage::Ack {
-                acked_kind: kind::STAND_UP,
+            Some(MessageKind::Ping | MessageKind::Targets) => {
+                RobotMessage::State(biped_hw::message::StateReport {
+                    time_us: 0,
+                    encoder_counts: [0; 8],
+                    motor_current_10ma: [0; 6],
+                    energy_uj: 0,
+                    status: Default::default(),
+                })
+            }
+            Some(MessageKind::StandUp) => RobotMessage::Ack {
+                acked_kind: MessageKind::StandUp.as_byte(),
                 result: AckResult::Unsupported,
             },
-            other => RobotMessage::Ack {
-                acked_kind: other,
+            _ => RobotMessage::Ack {
+                acked_kind: f.kind,
                 result: AckResult::Ok,
             },
         };
@@ -216,7 +223,7 @@ fn a_robot_that_refuses_stand_up_needs_an_operator() {
     assert!(
         !frames
             .iter()
-            .any(|f| f.kind == kind::TORQUE && f.payload == [1]),
+            .any(|f| f.kind == MessageKind::Torque.as_byte() && f.payload == [1]),
         "torque was switched on"
     );
 }

@@ -1,4 +1,4 @@
-//! Property tests of the frame decoder (issue 6 parts 1 and 3; PROTOCOL.md section 3).
+//! Property tests of the frame decoder (PROTOCOL.md section 3).
 //!
 //! The guarantee tested is the one PROTOCOL.md states, no more: the streaming decoder, fed
 //! bytes in any chunking, delivers exactly the frames of a reference scan of the whole stream
@@ -11,7 +11,8 @@
 
 use biped_hw::crc::crc16;
 use biped_hw::frame::{encode_frame, Decoder, Frame, MAX_FRAME, MAX_PAYLOAD};
-use biped_hw::message::{kind, payload_len_allowed, HostMessage, RobotMessage};
+use biped_hw::kind::{payload_len_allowed, MessageKind};
+use biped_hw::message::{HostMessage, RobotMessage};
 use proptest::collection::vec;
 use proptest::prelude::*;
 use proptest::sample::Index;
@@ -71,18 +72,7 @@ fn payload_len_for(k: u8, pick: Index) -> usize {
 
 /// A frame that passes the CRC and the header check (its payload need not be a valid message).
 fn valid_frame() -> impl Strategy<Value = Vec<u8>> {
-    let known = [
-        kind::HELLO,
-        kind::TARGETS,
-        kind::GAINS,
-        kind::TORQUE,
-        kind::PING,
-        kind::STAND_UP,
-        kind::HELLO_REPLY,
-        kind::STATE,
-        kind::ACK,
-        kind::STOOD_UP,
-    ];
+    let known = MessageKind::ALL.map(MessageKind::as_byte);
     (
         prop_oneof![4 => proptest::sample::select(known.to_vec()), 1 => any::<u8>()],
         any::<Index>(),

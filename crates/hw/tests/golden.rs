@@ -1,6 +1,6 @@
-//! Golden packets (issue 6 part 1): a fixed byte string for every message of PROTOCOL.md,
-//! encoded from its value and decoded back to it, and the same strings listed in PROTOCOL.md,
-//! so that the document a firmware author works from cannot drift from the code.
+//! Golden packets (PROTOCOL.md section 11): a fixed byte string for every message of
+//! PROTOCOL.md, encoded from its value and decoded back to it, and the same strings listed in
+//! PROTOCOL.md, so that the document a firmware author works from cannot drift from the code.
 
 use biped_hw::frame::Decoder;
 use biped_hw::message::{AckResult, HelloReply, HostMessage, RobotMessage, StateReport, WireGains};

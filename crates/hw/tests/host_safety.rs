@@ -1,14 +1,16 @@
-//! Nothing sent to the robot can ever be outside the joint limits (issue 6 part 3): random
-//! controller outputs, NaN, infinities and huge values included, go through `SerialRobot` to
-//! an in-process emulator, and every `TARGETS` packet on the wire is decoded and checked:
-//! within the limits of `RobotParams` in radians, and within the rate limit of the previous one.
+//! Nothing sent to the robot can ever be outside the joint limits (the host's `TargetFilter`):
+//! random controller outputs, NaN, infinities and huge values included, go through
+//! `SerialRobot` to an in-process emulator, and every `TARGETS` packet on the wire is decoded
+//! and checked: within the limits of `RobotParams` in radians, and within the rate limit of
+//! the previous one.
 
 mod common;
 
 use biped_hw::frame::Decoder;
-use biped_hw::message::{kind, HostMessage};
+use biped_hw::message::HostMessage;
 use biped_hw::{
-    Emulator, EmulatorOptions, Port, Received, SerialOptions, SerialRobot, TargetFilter,
+    Emulator, EmulatorOptions, MessageKind, Port, Received, SerialOptions, SerialRobot,
+    TargetFilter,
 };
 use biped_robot::kinematics::angle_from_count;
 use biped_robot::{joint_at, Robot, LEG_JOINTS};
@@ -99,7 +101,7 @@ proptest! {
         decoder.push(&wire.lock().unwrap());
         let mut sent = 0;
         while let Some(frame) = decoder.next_frame() {
-            if frame.kind != kind::TARGETS {
+            if frame.kind != MessageKind::Targets.as_byte() {
                 continue;
             }
             let HostMessage::Targets { counts } = HostMessage::decode(&frame).unwrap() else { unreachable!() };

@@ -1,4 +1,5 @@
-//! `EmulatorLink`: `SerialRobot` driving an emulator in the same process (issue 15).
+//! `EmulatorLink`: `SerialRobot` driving an emulator in the same process (for the paper's
+//! Figure 14 in `biped figures`).
 
 mod common;
 

@@ -1,15 +1,15 @@
-//! The rules of PROTOCOL.md that an outside implementer found unclear (issue 12), each checked
-//! against the emulator or the host, and the numbers of its section 12 checked against the
-//! embedded scenario and the host's code, so that the document stays complete on its own.
+//! The rules of PROTOCOL.md that an outside implementer found unclear, each checked against
+//! the emulator or the host, and the numbers of its section 12 checked against the embedded
+//! scenario and the host's code, so that the document stays complete on its own.
 
 mod common;
 
 use biped_hw::frame::{encode_frame, Decoder, Frame, IDLE_GAP_MS};
 use biped_hw::message::{
-    current_from_wire, kind, AckResult, HelloReply, HostMessage, RobotMessage, StateReport,
+    current_from_wire, AckResult, HelloReply, HostMessage, RobotMessage, StateReport,
 };
 use biped_hw::{Emulator, EmulatorOptions, Port, Received, SerialLink, SerialOptions};
-use biped_hw::{SerialRobot, TargetFilter};
+use biped_hw::{MessageKind, SerialRobot, TargetFilter};
 use biped_robot::kinematics::angle_from_count;
 use biped_robot::{JointKind, Status};
 use common::{fake_device, paper, spawn_emulator};
@@ -125,7 +125,10 @@ fn frames_the_robot_does_not_understand_do_not_keep_the_watchdog_from_tripping()
                         ..
                     }
                 ));
-                let invalid = e.process(&encode_frame(kind::TORQUE, seq, &[9]).unwrap(), at(ms));
+                let invalid = e.process(
+                    &encode_frame(MessageKind::Torque.as_byte(), seq, &[9]).unwrap(),
+                    at(ms),
+                );
                 assert!(matches!(
                     reply(&invalid),
                     RobotMessage::Ack {
@@ -228,7 +231,7 @@ fn a_false_header_holds_a_good_frame_back_at_most_the_idle_gap_on_the_robot_side
             break f;
         }
     };
-    assert_eq!((answer.kind, answer.seq), (kind::STATE, 6));
+    assert_eq!((answer.kind, answer.seq), (MessageKind::State.as_byte(), 6));
     assert!(sent.elapsed() >= Duration::from_millis(IDLE_GAP_MS));
     drop(link);
     emulator.join();
@@ -240,8 +243,8 @@ fn a_false_header_before_each_reply_does_not_lose_the_exchanges_on_the_host_side
     let model = robot.model.clone();
     let cpr = robot.encoder_counts_per_rev;
     let (path, device) = fake_device(move |f| {
-        let answer = match f.kind {
-            kind::HELLO => RobotMessage::HelloReply(HelloReply {
+        let answer = match MessageKind::from_byte(f.kind) {
+            Some(MessageKind::Hello) => RobotMessage::HelloReply(HelloReply {
                 version: 1,
                 encoder_counts_per_rev: cpr,
                 leg_joints: 6,
@@ -249,15 +252,15 @@ fn a_false_header_before_each_reply_does_not_lose_the_exchanges_on_the_host_side
                 watchdog_ms: 100,
                 model: model.clone(),
             }),
-            kind::PING | kind::TARGETS => RobotMessage::State(StateReport {
+            Some(MessageKind::Ping | MessageKind::Targets) => RobotMessage::State(StateReport {
                 time_us: 0,
                 encoder_counts: [0; 8],
                 motor_current_10ma: [0; 6],
                 energy_uj: 0,
                 status: Status::default(),
             }),
-            other => RobotMessage::Ack {
-                acked_kind: other,
+            _ => RobotMessage::Ack {
+                acked_kind: f.kind,
                 result: AckResult::Ok,
             },
         };
@@ -276,7 +279,9 @@ fn a_false_header_before_each_reply_does_not_lose_the_exchanges_on_the_host_side
     drop(host);
     let seen = device.join().unwrap();
     assert_eq!(
-        seen.iter().filter(|f| f.kind == kind::HELLO).count(),
+        seen.iter()
+            .filter(|f| f.kind == MessageKind::Hello.as_byte())
+            .count(),
         1,
         "the first HELLO_REPLY was found, not waited out"
     );

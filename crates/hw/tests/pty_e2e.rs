@@ -1,6 +1,6 @@
-//! End to end over a real pseudo-terminal, no hardware (issue 6, "What it must show"): the
-//! `SerialRobot` host against the `Emulator` on the pty's master end, through the kernel's tty
-//! layer and the `serialport` crate exactly as with a USB serial adapter.
+//! End to end over a real pseudo-terminal, no hardware: the `SerialRobot` host against the
+//! `Emulator` on the pty's master end, through the kernel's tty layer and the `serialport`
+//! crate exactly as with a USB serial adapter.
 
 mod common;
 
