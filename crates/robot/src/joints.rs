@@ -26,11 +26,14 @@ pub const HAND: usize = 7;
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum Leg {
+    /// The right leg (index 0; joints 0 to 2 of the six-joint arrays).
     Right,
+    /// The left leg (index 1; joints 3 to 5 of the six-joint arrays).
     Left,
 }
 
 impl Leg {
+    /// Both legs, right then left, in the order of every per-leg array.
     pub const BOTH: [Leg; 2] = [Leg::Right, Leg::Left];
 
     /// 0 for the right leg, 1 for the left, the order of every per-leg array.
@@ -41,6 +44,7 @@ impl Leg {
         }
     }
 
+    /// The opposite leg.
     pub fn other(self) -> Leg {
         match self {
             Leg::Right => Leg::Left,
@@ -48,6 +52,7 @@ impl Leg {
         }
     }
 
+    /// Lower-case name, `"right"` or `"left"`, as used in CSV headers.
     pub fn name(self) -> &'static str {
         match self {
             Leg::Right => "right",
@@ -60,14 +65,20 @@ impl Leg {
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum JointKind {
+    /// The hip joint (gear ratio 1:50 in section 2); positive is flexion, foot forward.
     Hip,
+    /// The knee joint (gear ratio 1:27 in section 2); it bends negative and its mechanical stop
+    /// keeps it from going positive (section 4.3).
     Knee,
+    /// The ankle joint (gear ratio 1:17 in section 2); positive raises the toe.
     Ankle,
 }
 
 impl JointKind {
+    /// The three joint kinds, hip, knee, ankle, in their order within a leg's three joints.
     pub const ALL: [JointKind; 3] = [JointKind::Hip, JointKind::Knee, JointKind::Ankle];
 
+    /// Lower-case name, `"hip"`, `"knee"` or `"ankle"`, as used in CSV headers.
     pub fn name(self) -> &'static str {
         match self {
             JointKind::Hip => "hip",

@@ -40,7 +40,10 @@ pub fn angles_from_counts(counts: &[i32; ENCODERS], counts_per_rev: u32) -> [f64
 /// A foot's sole point (under the ankle) and pitch, relative to the hip axis, axes level.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct FootPose {
+    /// Horizontal position of the sole point, m, positive forward of the hip.
     pub x_m: f64,
+    /// Vertical position of the sole point, m: relative to the hip axis from [`leg_fk`], height
+    /// above the ground in [`Sensors::feet`].
     pub y_m: f64,
     /// The foot's absolute angle; zero is flat.
     pub pitch_rad: f64,
@@ -72,9 +75,13 @@ pub fn leg_fk(params: &RobotParams, torso_rad: f64, joints_rad: [f64; 3]) -> Foo
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 #[error("foot target ({x_m:.4}, {y_m:.4}) m from the hip is out of reach: hip to ankle {reach_m:.4} m, the leg is {leg_m:.4} m")]
 pub struct IkError {
+    /// Horizontal coordinate of the requested sole point relative to the hip, m.
     pub x_m: f64,
+    /// Vertical coordinate of the requested sole point relative to the hip, m.
     pub y_m: f64,
+    /// Distance from the hip to the ankle the target asks for, m.
     pub reach_m: f64,
+    /// The leg's full length, thigh plus shank, m: the longest hip-to-ankle reach.
     pub leg_m: f64,
 }
 

@@ -15,7 +15,9 @@ use std::collections::BTreeMap;
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct LinkParams {
+    /// Length along the link's axis, joint axis to joint axis, m.
     pub length_m: f64,
+    /// Mass of the link, kg.
     pub mass_kg: f64,
 }
 
@@ -43,6 +45,7 @@ pub struct FootParams {
     pub heel_m: f64,
     /// Ankle axis above the sole.
     pub ankle_height_m: f64,
+    /// Mass of the foot, kg.
     pub mass_kg: f64,
 }
 
@@ -72,7 +75,9 @@ pub struct CartParams {
     pub corner_mass_kg: f64,
     /// Distance between the rear and front wheel axles.
     pub wheelbase_m: f64,
+    /// Radius of each of the two wheels, m.
     pub wheel_radius_m: f64,
+    /// Mass of each wheel, kg.
     pub wheel_mass_kg: f64,
     /// Horizontal distance from the handle back to the rear axle (the handle overhangs the
     /// cart's rear so the robot's feet never meet the wheels).
@@ -90,6 +95,7 @@ pub struct MotorParams {
     pub gear_ratio: f64,
     /// Motor torque per ampere; in SI units it is also the back-EMF constant in V s/rad.
     pub torque_constant_nm_per_a: f64,
+    /// Winding resistance, ohm.
     pub resistance_ohm: f64,
     /// The amplifier cannot apply more than this across the winding.
     pub supply_voltage_v: f64,
@@ -127,8 +133,11 @@ pub struct AmplifierParams {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct PidGains {
+    /// Proportional gain, V per rad of position error.
     pub kp_v_per_rad: f64,
+    /// Integral gain, V per (rad s) of integrated position error.
     pub ki_v_per_rad_s: f64,
+    /// Derivative gain, V per (rad/s) of the filtered error rate.
     pub kd_v_s_per_rad: f64,
     /// Anti-windup: the integral term's contribution is clamped to +- this.
     pub integral_limit_v: f64,
@@ -141,10 +150,16 @@ pub struct PidGains {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct JointParams {
+    /// Lowest joint angle the joint's stop allows, rad (sign convention of [`crate::joints`]).
     pub lower_limit_rad: f64,
+    /// Highest joint angle the joint's stop allows, rad (0 for the knee, whose mechanical stop
+    /// keeps it from going positive, section 4.3).
     pub upper_limit_rad: f64,
+    /// The joint's DC motor and gearbox.
     pub motor: MotorParams,
+    /// The joint's servo amplifier (current limits).
     pub amplifier: AmplifierParams,
+    /// The joint's PID position loop.
     pub pid: PidGains,
 }
 
@@ -152,7 +167,9 @@ pub struct JointParams {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct FailureParams {
+    /// Failure once |posture| exceeds this, rad (pi/5 in section 4.2).
     pub max_abs_posture_rad: f64,
+    /// Failure once the body height falls below this, m (0.6 m in section 4.2).
     pub min_body_height_m: f64,
 }
 
@@ -162,14 +179,23 @@ pub struct FailureParams {
 pub struct RobotParams {
     /// A name for this robot design; the hardware handshake and checkpoints compare it.
     pub model: String,
+    /// The torso link (the body of section 2).
     pub torso: TorsoParams,
+    /// Each thigh, hip to knee (both legs alike).
     pub thigh: LinkParams,
+    /// Each shank, knee to ankle (both legs alike).
     pub shank: LinkParams,
+    /// Each foot (both legs alike).
     pub foot: FootParams,
+    /// The passive arms between the shoulder and the cart's handle.
     pub arm: ArmParams,
+    /// The cart the robot pushes (section 2).
     pub cart: CartParams,
+    /// Both hip joints (gear 1:50, section 2).
     pub hip: JointParams,
+    /// Both knee joints (gear 1:27, section 2).
     pub knee: JointParams,
+    /// Both ankle joints (gear 1:17, section 2).
     pub ankle: JointParams,
     /// Optical encoders on the joint axles (section 2: 2000 counts per revolution).
     pub encoder_counts_per_rev: u32,
@@ -177,6 +203,7 @@ pub struct RobotParams {
     pub pid_period_s: f64,
     /// The learning controller's period: one `Robot::step`.
     pub control_period_s: f64,
+    /// The failure thresholds of section 4.2.
     pub failure: FailureParams,
     /// Reasons for the values above, keyed by dotted field path.
     #[serde(default, skip_serializing_if = "BTreeMap::is_empty")]

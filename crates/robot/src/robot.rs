@@ -16,9 +16,15 @@ pub type JointTargets = [f64; LEG_JOINTS];
 /// Robot status flags (the hardware protocol carries the same four).
 #[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize, Deserialize)]
 pub struct Status {
+    /// The motors are powered and the joints follow their targets.
     pub torque_on: bool,
+    /// The robot cannot drive its motors (an amplifier fault, or in simulation a diverged physics
+    /// step); torque is off until the fault is cleared.
     pub fault: bool,
+    /// The robot's watchdog switched torque off because no valid message arrived within its period
+    /// (hardware link, crates/hw/PROTOCOL.md).
     pub watchdog_tripped: bool,
+    /// The emergency-stop button is pressed; torque is off.
     pub estop: bool,
 }
 
@@ -33,12 +39,14 @@ pub struct Readings {
     pub motor_current_a: [f64; LEG_JOINTS],
     /// Electrical energy drawn from the supply during the last control period.
     pub energy_j: f64,
+    /// The robot's status flags at the end of the period.
     pub status: Status,
 }
 
 /// The start of an episode.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Reset {
+    /// The sensors' first readings, standing, at the start of the episode.
     pub readings: Readings,
     /// Wall time spent getting the robot standing again (the operator's restart on hardware;
     /// zero in simulation).
@@ -59,6 +67,8 @@ pub enum FailureReason {
 }
 
 impl FailureReason {
+    /// The reason's snake-case name (`"posture"`, `"height"` or `"nan"`), as written in logs and
+    /// tables.
     pub fn as_str(self) -> &'static str {
         match self {
             FailureReason::Posture => "posture",
@@ -73,7 +83,12 @@ impl FailureReason {
 pub enum RobotError {
     /// The simulation became non-finite; the episode is a failure with reason `nan`.
     #[error("physics diverged at t = {time_s:.3} s: {what}")]
-    Diverged { time_s: f64, what: String },
+    Diverged {
+        /// Robot time of the step that diverged, s.
+        time_s: f64,
+        /// What was found non-finite, in words (quarantined bodies, the torso position).
+        what: String,
+    },
     /// The link to the robot failed (serial port, protocol).
     #[error("robot link: {0}")]
     Link(String),

@@ -45,6 +45,8 @@ impl Default for Imperfections {
 }
 
 impl Imperfections {
+    /// True when every imperfection is at its default (zero, or one for the scales): the model
+    /// robot.
     pub fn is_none(&self) -> bool {
         *self == Imperfections::default()
     }
@@ -85,6 +87,7 @@ pub const ROUGHNESS_SPACING_M: f64 = 0.05;
 pub const MAX_SLOPE_DEG: f64 = 15.0;
 
 impl World {
+    /// True for the paper's flat, level floor with no pushes (the default world).
     pub fn is_flat_and_still(&self) -> bool {
         *self == World::default()
     }
@@ -94,6 +97,8 @@ impl World {
         self.slope_deg.to_radians()
     }
 
+    /// Checks the slope (within +- `MAX_SLOPE_DEG`), the roughness (0 to 0.05 m) and each push
+    /// (time 0 to 1e6 s, in time order; impulse within +- 100 N s).
     pub fn validate(&self, check: &Check) -> Result<(), ScenarioError> {
         check.within(
             "slope_deg",
@@ -147,6 +152,7 @@ pub struct SimParams {
     pub physics_dt_s: f64,
     /// rapier's velocity solver iterations per step.
     pub solver_iterations: u32,
+    /// Magnitude of gravity, m/s^2 (tilted by `world.slope_deg`).
     pub gravity_m_s2: f64,
     /// Coulomb friction coefficient between feet and ground.
     pub foot_friction: f64,
@@ -156,19 +162,26 @@ pub struct SimParams {
     /// frequency and damping ratio (the contact behaves as a spring and damper of this
     /// frequency and ratio on the mass it holds).
     pub contact_natural_frequency_hz: f64,
+    /// Damping ratio of the ground contacts' soft constraint (dimensionless, 1 is critical).
     pub contact_damping_ratio: f64,
     /// A seeded reset tilts the standing robot's torso by a uniform random angle in
     /// +- this, so episodes do not all start identically.
     pub start_posture_jitter_rad: f64,
     #[serde(default, skip_serializing_if = "Imperfections::is_none")]
+    /// How the emulated "hardware" robot differs from the model; none by default.
     pub imperfections: Imperfections,
     #[serde(default, skip_serializing_if = "World::is_flat_and_still")]
+    /// Slope, uneven ground and pushes; the paper's flat, still floor by default.
     pub world: World,
     #[serde(default, skip_serializing_if = "BTreeMap::is_empty")]
+    /// Reasons for the values above, keyed by dotted field path.
     pub why: BTreeMap<String, String>,
 }
 
 impl SimParams {
+    /// Checks every value, that the physics step is no longer than `pid_period_s`, and that
+    /// `pid_period_s` and `control_period_s` (the robot's, s) are whole numbers of physics
+    /// steps; `check` says which file and section we are in.
     pub fn validate(
         &self,
         check: &Check,

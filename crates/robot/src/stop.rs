@@ -17,18 +17,22 @@ pub struct Stoppable<R> {
 }
 
 impl<R: Robot> Stoppable<R> {
+    /// Wraps `inner`; once `stop` is set, its `reset` and `step` return `RobotError::Interrupted`.
     pub fn new(inner: R, stop: Arc<AtomicBool>) -> Self {
         Stoppable { inner, stop }
     }
 
+    /// The wrapped robot.
     pub fn inner(&self) -> &R {
         &self.inner
     }
 
+    /// The wrapped robot, mutably.
     pub fn inner_mut(&mut self) -> &mut R {
         &mut self.inner
     }
 
+    /// Unwraps the robot.
     pub fn into_inner(self) -> R {
         self.inner
     }

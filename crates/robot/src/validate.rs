@@ -65,6 +65,7 @@ pub struct Check {
 }
 
 impl Check {
+    /// Checks at the top level of scenario file `file` (its name, as errors print it).
     pub fn new(file: &str) -> Self {
         Check {
             file: file.to_string(),
@@ -80,6 +81,7 @@ impl Check {
         }
     }
 
+    /// The scenario file's name, as errors print it.
     pub fn file(&self) -> &str {
         &self.file
     }
