@@ -167,14 +167,14 @@ pub struct SimParams {
     /// A seeded reset tilts the standing robot's torso by a uniform random angle in
     /// +- this, so episodes do not all start identically.
     pub start_posture_jitter_rad: f64,
-    #[serde(default, skip_serializing_if = "Imperfections::is_none")]
     /// How the emulated "hardware" robot differs from the model; none by default.
+    #[serde(default, skip_serializing_if = "Imperfections::is_none")]
     pub imperfections: Imperfections,
-    #[serde(default, skip_serializing_if = "World::is_flat_and_still")]
     /// Slope, uneven ground and pushes; the paper's flat, still floor by default.
+    #[serde(default, skip_serializing_if = "World::is_flat_and_still")]
     pub world: World,
-    #[serde(default, skip_serializing_if = "BTreeMap::is_empty")]
     /// Reasons for the values above, keyed by dotted field path.
+    #[serde(default, skip_serializing_if = "BTreeMap::is_empty")]
     pub why: BTreeMap<String, String>,
 }
 

@@ -12,12 +12,23 @@ use crate::simulator::GroundTruth;
 /// Gait figures measured from ground truth.
 #[derive(Debug, Clone, Default, serde::Serialize)]
 pub struct GaitMeasures {
+    /// How far the hip went forward from the first sample to the last, m.
     pub distance_m: f64,
+    /// `distance_m` over the walking time `walk_s`, m/s (0 when no time was walked).
     pub mean_speed_m_s: f64,
+    /// Number of touch-downs that alternate feet (a touch-down by the same foot again does not
+    /// count).
     pub steps: u64,
+    /// Mean forward distance between a touch-down and the other foot's previous one, m (0 when
+    /// there is none).
     pub step_length_m: f64,
+    /// Mean time between two touch-downs of the same foot, s (0 when there is none).
     pub period_s: f64,
+    /// Highest a sole rose above the world's y = 0 while its foot carried less than 5 % of the
+    /// weight, m.
     pub max_step_height_m: f64,
+    /// Mean over the samples of the feet's vertical ground force divided by the robot's weight (1
+    /// when the legs carry it all; the rest goes through the hands to the cart).
     pub leg_support_fraction: f64,
 }
 

@@ -89,6 +89,9 @@ pub struct PhysicsSummary {
     pub weight_balance_error: Option<f64>,
     /// Share of the robot's weight the feet carried, and the cart through the hands.
     pub feet_support_fraction: Option<f64>,
+    /// Share of the robot's weight x time the cart carried through the hands
+    /// ([`WeightBalance::hands_share`]); `None` when there was no weight balance (before the first
+    /// step).
     pub hands_support_fraction: Option<f64>,
     /// Distance the feet slid while touching the ground.
     pub foot_slip_m: f64,

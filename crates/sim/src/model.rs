@@ -44,9 +44,13 @@ pub const START_GAP_M: f64 = 0.0005;
 /// Body handles of one leg.
 #[derive(Debug, Clone, Copy)]
 pub struct LegBodies {
+    /// The thigh's rigid body (hip to knee).
     pub thigh: RigidBodyHandle,
+    /// The shank's rigid body (knee to ankle).
     pub shank: RigidBodyHandle,
+    /// The foot's rigid body (its frame on the ankle axis).
     pub foot: RigidBodyHandle,
+    /// The foot's collider, the only part of the leg that touches the ground.
     pub foot_collider: ColliderHandle,
 }
 
@@ -55,14 +59,21 @@ pub struct LegBodies {
 pub struct Model {
     /// The ground's colliders: the flat slab, and the uneven heightfield when there is one.
     pub ground_colliders: Vec<ColliderHandle>,
+    /// The torso's rigid body (frame on the hip axis).
     pub torso: RigidBodyHandle,
+    /// Right and left leg, in the order of every per-leg array.
     pub legs: [LegBodies; 2],
+    /// The arm link's rigid body, standing for both arms (frame on the shoulder axis).
     pub arm: RigidBodyHandle,
     /// The body the hand joint holds: the cart frame, or the sprung handle.
     pub handle: RigidBodyHandle,
+    /// The cart frame's rigid body.
     pub cart: RigidBodyHandle,
+    /// The rear and front wheels' rigid bodies.
     pub wheels: [RigidBodyHandle; 2],
+    /// The rear and front wheels' colliders, which touch the ground.
     pub wheel_colliders: [ColliderHandle; 2],
+    /// The free joint between the arm and the handle (the hand, section 2).
     pub hand_joint: ImpulseJointHandle,
     /// Parent and child body of each leg joint, in joint order.
     pub joint_bodies: [(RigidBodyHandle, RigidBodyHandle); LEG_JOINTS],
@@ -84,11 +95,13 @@ impl Model {
 /// The standing pose to build: the torso's tilt from vertical (legs vertical beneath it).
 #[derive(Debug, Clone, Copy)]
 pub struct StandingPose {
+    /// The torso's angle from vertical, rad, positive leaning back.
     pub torso_rad: f64,
 }
 
 /// Where the uneven ground begins and ends (the robot starts at x = 0 and walks forward).
 pub const UNEVEN_FROM_M: f64 = -5.0;
+/// Where the uneven ground ends, m along the ground from the robot's start.
 pub const UNEVEN_TO_M: f64 = 200.0;
 
 /// The heights of an uneven ground of amplitude `amplitude_m`, one every

@@ -40,6 +40,7 @@ pub const COULOMB_SMOOTHING_RAD_S: f64 = 0.5;
 pub struct MotorOutput {
     /// Torque on the joint (on the distal link; the proximal link gets the opposite).
     pub joint_torque_nm: f64,
+    /// Winding current, A (signed, as the torque).
     pub current_a: f64,
     /// The voltage the amplifier put across the winding (the PID's, unless it was cut).
     pub voltage_v: f64,
@@ -157,6 +158,7 @@ pub struct Pid {
 }
 
 impl Pid {
+    /// A loop with these gains, its integral and derivative history empty.
     pub fn new(gains: PidGains) -> Self {
         Pid {
             gains,

@@ -52,9 +52,11 @@ struct Backlash {
 /// tests only, never for the learner.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct GroundTruth {
+    /// Simulated time since the last reset, s.
     pub time_s: f64,
     /// Hip axis position in the world.
     pub hip_x_m: f64,
+    /// Hip axis height in the world, m (y along the ground's normal; the flat ground is at 0).
     pub hip_y_m: f64,
     /// The torso's true angle from vertical (positive leaning back).
     pub posture_rad: f64,
@@ -69,7 +71,9 @@ pub struct GroundTruth {
     pub hand_force_n: [f64; 2],
     /// Handle axis position and the cart frame's pitch.
     pub handle_x_m: f64,
+    /// Handle axis height in the world, m.
     pub handle_y_m: f64,
+    /// The cart frame's pitch, rad (zero while the cart stands level).
     pub cart_pitch_rad: f64,
 }
 
@@ -85,6 +89,8 @@ pub struct Skeleton {
 /// Simulator construction failed.
 #[derive(Debug, thiserror::Error)]
 pub enum SimError {
+    /// The simulator parameters cannot be used: `imperfections.encoder_noise_counts` gives no
+    /// valid normal distribution for the encoder noise.
     #[error("simulator parameters: {0}")]
     Params(String),
 }
@@ -247,6 +253,7 @@ impl Simulator {
         (self.world, self.model)
     }
 
+    /// The simulator settings it was built with.
     pub fn sim_params(&self) -> &SimParams {
         &self.sim
     }
