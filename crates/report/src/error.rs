@@ -9,20 +9,38 @@ use std::path::PathBuf;
 pub enum ReportError {
     /// Creating, writing, syncing or renaming a file failed.
     #[error("cannot write {path}: {source}")]
-    Write { path: PathBuf, source: io::Error },
+    Write {
+        /// The file that could not be written.
+        path: PathBuf,
+        /// The operating system's error.
+        source: io::Error,
+    },
 
     /// Opening or reading a file failed.
     #[error("cannot read {path}: {source}")]
-    Read { path: PathBuf, source: io::Error },
+    Read {
+        /// The file that could not be read.
+        path: PathBuf,
+        /// The operating system's error.
+        source: io::Error,
+    },
 
     /// A CSV file could not be parsed into a table.
     #[error("bad CSV in {path}: {message}")]
-    Csv { path: PathBuf, message: String },
+    Csv {
+        /// The CSV file.
+        path: PathBuf,
+        /// What is wrong: the CSV parser's message, or the line and column of a cell that is not a
+        /// number.
+        message: String,
+    },
 
     /// A value could not be serialised to JSON.
     #[error("cannot serialise JSON for {path}: {source}")]
     Json {
+        /// The file the JSON was to be written to.
         path: PathBuf,
+        /// serde_json's error.
         source: serde_json::Error,
     },
 
@@ -33,9 +51,19 @@ pub enum ReportError {
     /// A plot or picture description cannot be drawn as given (unknown column, empty window,
     /// non-positive scale, too many frames, ...).
     #[error("cannot draw {path}: {message}")]
-    Spec { path: PathBuf, message: String },
+    Spec {
+        /// The output the description was for.
+        path: PathBuf,
+        /// What cannot be drawn, and why.
+        message: String,
+    },
 
     /// The drawing library or an image encoder failed.
     #[error("cannot render {path}: {message}")]
-    Render { path: PathBuf, message: String },
+    Render {
+        /// The output being drawn.
+        path: PathBuf,
+        /// The drawing library's or encoder's message.
+        message: String,
+    },
 }

@@ -18,34 +18,48 @@ pub type Rgb = (u8, u8, u8);
 /// A straight limb from `a` to `b`, in metres.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Segment {
+    /// Start of the segment, world (x, y), m.
     pub a: (f64, f64),
+    /// End of the segment, world (x, y), m.
     pub b: (f64, f64),
+    /// Line width, pixels.
     pub width_px: u32,
+    /// Line colour.
     pub color: Rgb,
 }
 
 /// A filled circle (a joint, a foot contact, the centre of mass), centred in metres.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Dot {
+    /// Centre, world (x, y), m.
     pub at: (f64, f64),
+    /// Radius, pixels.
     pub radius_px: u32,
+    /// Fill colour.
     pub color: Rgb,
 }
 
 /// What to draw at time `t_s`.
 #[derive(Debug, Clone, PartialEq, Default)]
 pub struct Frame {
+    /// Time of the frame, s; the GIF prints it and the chronophotograph labels frames with it.
     pub t_s: f64,
+    /// Limbs to draw.
     pub segments: Vec<Segment>,
+    /// Dots to draw over the limbs.
     pub dots: Vec<Dot>,
 }
 
 /// A rectangle of the world, in metres.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Window {
+    /// Left edge, m.
     pub x_min: f64,
+    /// Right edge, m.
     pub x_max: f64,
+    /// Bottom edge, m.
     pub y_min: f64,
+    /// Top edge, m.
     pub y_max: f64,
 }
 
@@ -63,6 +77,8 @@ pub enum Camera {
 /// How to draw frames.
 #[derive(Debug, Clone, PartialEq)]
 pub struct PictureSpec {
+    /// Title printed at the top of the chronophotograph and in the GIF's top-right corner (no text
+    /// when no font is loaded).
     pub title: String,
     /// Draw the ground line y = 0 with distance ticks (every 0.1 m or coarser).
     pub ground: bool,
@@ -73,7 +89,9 @@ pub struct PictureSpec {
     pub px_per_m: f64,
     /// Width and height of the GIF.
     pub gif_size_px: (u32, u32),
+    /// How the GIF's window moves.
     pub camera: Camera,
+    /// Font for the title and labels.
     pub font: FontChoice,
 }
 

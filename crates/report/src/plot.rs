@@ -26,16 +26,20 @@ const COLOURS: [RGBColor; 10] = [
 /// A horizontal line across a panel, e.g. a threshold.
 #[derive(Debug, Clone, PartialEq)]
 pub struct RefLine {
+    /// Height of the line, in the panel's y units (those of its columns).
     pub y: f64,
+    /// Name of the line in the legend.
     pub label: String,
 }
 
 /// One panel of a plot: which columns to draw and how to label the y axis.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Panel {
+    /// Label of the panel's y axis.
     pub y_label: String,
     /// Column names to draw; empty means every column after the first.
     pub series: Vec<String>,
+    /// Horizontal lines drawn dashed across the panel (thresholds).
     pub reference_lines: Vec<RefLine>,
     /// Columns drawn as a dot at each point instead of a line. A noisy series that turns
     /// sharply at every sample (Figure 26's rewards) drawn as a 2 px line gets the long
@@ -80,11 +84,17 @@ impl Panel {
 /// How to draw a table: title, x label, panels top to bottom, image size and font.
 #[derive(Debug, Clone, PartialEq)]
 pub struct PlotSpec {
+    /// Title printed above the panels.
     pub title: String,
+    /// Label of the shared x axis (the table's first column).
     pub x_label: String,
+    /// The panels, top to bottom.
     pub panels: Vec<Panel>,
+    /// Image width, pixels.
     pub width_px: u32,
+    /// Image height, pixels.
     pub height_px: u32,
+    /// Font for the title, labels and legend.
     pub font: FontChoice,
 }
 
