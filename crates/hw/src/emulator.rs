@@ -76,10 +76,15 @@ impl Default for EmulatorOptions {
 pub struct EmulatorStats {
     /// Frames from the host whose CRC checked.
     pub frames_received: u64,
+    /// Replies sent to the host.
     pub frames_sent: u64,
+    /// Candidate frames from the host whose CRC did not check.
     pub crc_errors: u64,
+    /// Start markers from the host followed by a length not allowed for the message type.
     pub bad_headers: u64,
+    /// Times the decoder lost the frame boundary and searched for a marker.
     pub resyncs: u64,
+    /// Bytes from the host thrown away while searching.
     pub bytes_discarded: u64,
     /// Frames with a good CRC but an invalid payload (answered `ACK invalid`).
     pub invalid_commands: u64,
@@ -90,18 +95,27 @@ pub struct EmulatorStats {
     /// Target counts beyond the robot's own joint limits, clamped by the robot (the host's
     /// filter should make this zero).
     pub targets_out_of_limits: u64,
+    /// `PING` messages answered.
     pub pings: u64,
+    /// `STAND_UP` requests.
     pub stand_ups: u64,
+    /// `TORQUE` on requests, refused ones included.
     pub torque_on_commands: u64,
+    /// `TORQUE` off requests.
     pub torque_off_commands: u64,
+    /// Valid `GAINS` messages.
     pub gains_received: u64,
     /// Gains received that differ from the emulated robot's own (they are not applied).
     pub gains_differing: u64,
+    /// Times the watchdog switched torque off.
     pub watchdog_trips: u64,
     /// Times the simulation diverged (reported as a fault until the next stand-up).
     pub faults: u64,
+    /// Bytes, either direction, with one bit flipped by the fault injector.
     pub bytes_corrupted: u64,
+    /// Bytes, either direction, dropped by the fault injector.
     pub bytes_dropped: u64,
+    /// Bytes, either direction, held back 1 ms to `max_fault_delay_ms` by the fault injector.
     pub bytes_delayed: u64,
 }
 
@@ -117,7 +131,9 @@ pub enum Ended {
 /// The outcome of `run`.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct EmulatorReport {
+    /// Why it returned.
     pub ended: Ended,
+    /// The counts at the end.
     pub stats: EmulatorStats,
     /// Whether the emulated robot's torque was on at the end (the host should leave it off).
     pub torque_on: bool,
@@ -166,6 +182,9 @@ impl Emulator {
         )
     }
 
+    /// An emulator with these options. The robot and simulation parameters and the options are
+    /// checked first; the simulated robot starts standing, with torque off, and `seed` seeds
+    /// the simulation, the stand-ups and the byte faults.
     pub fn with_options(
         robot: RobotParams,
         sim: SimParams,
@@ -255,6 +274,7 @@ impl Emulator {
         })
     }
 
+    /// What the emulator has seen and done so far, its decoder's counts included.
     pub fn stats(&self) -> EmulatorStats {
         let d = self.decoder.stats();
         EmulatorStats {
@@ -266,6 +286,7 @@ impl Emulator {
         }
     }
 
+    /// The status flags the next state report would carry (`estop` is never set).
     pub fn status(&self) -> Status {
         Status {
             torque_on: self.torque_on,

@@ -46,7 +46,9 @@ pub struct Frame {
     /// The type byte as received: an unknown type is still a good frame (answered
     /// "unsupported"), so it is not narrowed to a `MessageKind` here.
     pub kind: u8,
+    /// Sequence number: the host's count, or for a reply that of the message it answers.
     pub seq: u8,
+    /// The payload bytes (0 to [`MAX_PAYLOAD`]).
     pub payload: Vec<u8>,
 }
 
@@ -56,8 +58,11 @@ pub struct Frame {
     "payload of message type 0x{kind:02X} is {len} bytes, over the protocol's limit of {max} bytes"
 )]
 pub struct PayloadTooLong {
+    /// The message's type byte.
     pub kind: u8,
+    /// The payload's length, bytes.
     pub len: usize,
+    /// The longest payload a frame may carry ([`MAX_PAYLOAD`]), bytes.
     pub max: usize,
 }
 
@@ -113,6 +118,7 @@ impl Default for Decoder {
 }
 
 impl Decoder {
+    /// A decoder holding no bytes.
     pub fn new() -> Self {
         Decoder {
             buf: Vec::with_capacity(2 * MAX_FRAME),
@@ -121,6 +127,7 @@ impl Decoder {
         }
     }
 
+    /// The counts so far.
     pub fn stats(&self) -> DecoderStats {
         self.stats
     }
@@ -136,6 +143,7 @@ impl Decoder {
         self.discard(n);
     }
 
+    /// Append bytes received from the line; frames are taken by [`Decoder::next_frame`].
     pub fn push(&mut self, bytes: &[u8]) {
         self.buf.extend_from_slice(bytes);
     }

@@ -27,6 +27,7 @@ pub struct EmulatorLink {
 }
 
 impl EmulatorLink {
+    /// A link to this emulator, its clock starting now.
     pub fn new(emulator: Emulator) -> EmulatorLink {
         EmulatorLink {
             emulator,

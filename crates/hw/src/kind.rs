@@ -31,15 +31,26 @@ pub(crate) const STOOD_UP_LEN: usize = 4;
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
 #[repr(u8)]
 pub enum MessageKind {
+    /// `HELLO`: the host's protocol version, opening the handshake.
     Hello = 0x01,
+    /// `TARGETS`: position targets of the six leg joints for one control period.
     Targets = 0x02,
+    /// `GAINS`: PID gains of one leg joint.
     Gains = 0x03,
+    /// `TORQUE`: motors on or off.
     Torque = 0x04,
+    /// `PING`: a request for a state report, with no new targets.
     Ping = 0x05,
+    /// `STAND_UP`: stand the robot up (emulator only; real firmware answers "unsupported").
     StandUp = 0x06,
+    /// `HELLO_REPLY`: the robot's version, model name, encoder resolution, joint counts and
+    /// watchdog period.
     HelloReply = 0x81,
+    /// `STATE`: encoders, motor currents, time, energy and status flags.
     State = 0x82,
+    /// `ACK`: the result of a request that has no other answer, or of one that failed.
     Ack = 0x83,
+    /// `STOOD_UP`: the emulated robot stands again; carries the dead time of a human restart.
     StoodUp = 0x84,
 }
 

@@ -27,21 +27,36 @@ pub const PROTOCOL_VERSION: u16 = 1;
 /// A frame whose CRC checked but whose content is not a valid message.
 #[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
 pub enum ProtocolError {
+    /// The type byte is not one of the messages this side decodes (a newer peer's type, or a
+    /// message meant for the other direction).
     #[error("message type 0x{kind:02X} is not one this side understands (protocol version {PROTOCOL_VERSION})")]
-    UnknownType { kind: u8 },
+    UnknownType {
+        /// The type byte received.
+        kind: u8,
+    },
+    /// The payload's length is not the message's.
     #[error("{message} payload is {len} bytes; the protocol says {expected}")]
     BadLength {
+        /// The message's name, e.g. "STATE".
         message: &'static str,
+        /// The payload's length, bytes.
         len: usize,
+        /// The length or range the protocol allows, as text.
         expected: String,
     },
+    /// A field holds a value the protocol does not allow.
     #[error("{message} field `{field}` = {value} is not allowed: {allowed}")]
     BadValue {
+        /// The message's name.
         message: &'static str,
+        /// The field's name.
         field: &'static str,
+        /// The value found, as text.
         value: String,
+        /// The values allowed.
         allowed: &'static str,
     },
+    /// The payload is longer than a frame can carry.
     #[error(transparent)]
     TooLong(#[from] PayloadTooLong),
 }
@@ -49,14 +64,20 @@ pub enum ProtocolError {
 /// PID gains of one joint as the wire carries them (IEEE-754 single precision).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct WireGains {
+    /// Proportional gain, V per rad of position error.
     pub kp_v_per_rad: f32,
+    /// Integral gain, V per (rad s) of integrated position error.
     pub ki_v_per_rad_s: f32,
+    /// Derivative gain, V per (rad/s).
     pub kd_v_s_per_rad: f32,
+    /// The integral term is clamped to +- this, V.
     pub integral_limit_v: f32,
+    /// Time constant of the derivative term's first-order filter, s.
     pub derivative_filter_s: f32,
 }
 
 impl WireGains {
+    /// The gains of `RobotParams`, rounded to single precision.
     pub fn from_params(g: &biped_robot::params::PidGains) -> Self {
         WireGains {
             kp_v_per_rad: g.kp_v_per_rad as f32,
@@ -83,24 +104,32 @@ impl WireGains {
 pub enum HostMessage {
     /// Start of the handshake: the version the host speaks.
     Hello {
+        /// The protocol version, [`PROTOCOL_VERSION`] for this crate.
         version: u16,
     },
     /// Position targets of the six leg joints, encoder counts, in the order of `joints`.
     Targets {
+        /// One target per leg joint, encoder counts.
         counts: [i32; LEG_JOINTS],
     },
     /// PID gains of leg joint `joint` (0..6).
     Gains {
+        /// Leg joint index: right hip, knee, ankle, then left hip, knee, ankle.
         joint: u8,
+        /// The gains.
         gains: WireGains,
     },
+    /// Switch the motors on or off.
     Torque {
+        /// On: hold the joints where they are and follow later targets. Off: windings open,
+        /// joints free.
         on: bool,
     },
     /// Ask for a state report without new targets.
     Ping,
     /// Emulator only: stand the robot up, with this start seed if given.
     StandUp {
+        /// Seed of the start pose's random perturbation; `None` lets the emulator draw one.
         seed: Option<u64>,
     },
 }
@@ -108,10 +137,16 @@ pub enum HostMessage {
 /// The robot's answer to `HELLO`.
 #[derive(Debug, Clone, PartialEq, Eq)]
 pub struct HelloReply {
+    /// The protocol version the robot speaks.
     pub version: u16,
+    /// Encoder counts per revolution of a joint (2000 on the paper's robot).
     pub encoder_counts_per_rev: u32,
+    /// Number of powered leg joints (6).
     pub leg_joints: u8,
+    /// Number of encoders (8: the leg joints, shoulder and hand).
     pub encoders: u8,
+    /// The robot's watchdog period, ms: torque goes off after this long without a valid
+    /// message.
     pub watchdog_ms: u16,
     /// Compared with `RobotParams::model`.
     pub model: String,
@@ -119,9 +154,13 @@ pub struct HelloReply {
 
 /// Status flag bits of `STATE`.
 pub mod flag {
+    /// Bit 0: the motors are powered.
     pub const TORQUE_ON: u8 = 1 << 0;
+    /// Bit 1: the robot cannot drive its motors.
     pub const FAULT: u8 = 1 << 1;
+    /// Bit 2: the watchdog switched torque off.
     pub const WATCHDOG_TRIPPED: u8 = 1 << 2;
+    /// Bit 3: the emergency stop is pressed.
     pub const ESTOP: u8 = 1 << 3;
 }
 
@@ -136,10 +175,12 @@ pub struct StateReport {
     pub motor_current_10ma: [i16; LEG_JOINTS],
     /// Electrical energy drawn from the supply since the previous state report, microjoules.
     pub energy_uj: u32,
+    /// The four status flags.
     pub status: Status,
 }
 
 impl StateReport {
+    /// The status as the flag byte of the wire (reserved bits 0).
     pub fn flags(&self) -> u8 {
         let s = &self.status;
         [
@@ -153,7 +194,7 @@ impl StateReport {
         .fold(0, |bits, (_, bit)| bits | bit)
     }
 
-    /// Reserved bits are ignored, so a newer robot's extra flags do not break an older host.
+    /// The status of a flag byte. Reserved bits are ignored, so a newer robot's extra flags do not break an older host.
     pub fn status_from_flags(flags: u8) -> Status {
         Status {
             torque_on: flags & flag::TORQUE_ON != 0,
@@ -167,6 +208,7 @@ impl StateReport {
 /// Result code of `ACK`.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum AckResult {
+    /// Done.
     Ok,
     /// The robot does not implement this message (real firmware answers so to `STAND_UP`).
     Unsupported,
@@ -177,6 +219,7 @@ pub enum AckResult {
 }
 
 impl AckResult {
+    /// The result byte on the wire (0 to 3).
     pub fn code(self) -> u8 {
         match self {
             AckResult::Ok => 0,
@@ -186,6 +229,7 @@ impl AckResult {
         }
     }
 
+    /// The result with this result byte, `None` for a byte above 3.
     pub fn from_code(code: u8) -> Option<Self> {
         match code {
             0 => Some(AckResult::Ok),
@@ -196,6 +240,7 @@ impl AckResult {
         }
     }
 
+    /// Its name in lower case, for log and error messages.
     pub fn name(self) -> &'static str {
         match self {
             AckResult::Ok => "ok",
@@ -209,16 +254,21 @@ impl AckResult {
 /// What the robot sends; every message answers one host message and echoes its sequence number.
 #[derive(Debug, Clone, PartialEq)]
 pub enum RobotMessage {
+    /// Answer to `HELLO`.
     HelloReply(HelloReply),
+    /// Answer to `TARGETS` and `PING`.
     State(StateReport),
+    /// Answer to `GAINS` and `TORQUE`, and to any message that is unknown, invalid or refused.
     Ack {
         /// The type byte of the message acknowledged, kept raw: an unknown type is answered
         /// with an `ACK` of its own byte (PROTOCOL.md, section 7).
         acked_kind: u8,
+        /// What became of it.
         result: AckResult,
     },
     /// Emulator only: the robot stands; a human restart would have taken this long.
     StoodUp {
+        /// The dead time, ms (simulated: the emulator does not wait it).
         dead_time_ms: u32,
     },
 }
@@ -285,6 +335,7 @@ fn bool_byte(message: &'static str, field: &'static str, b: u8) -> Result<bool, 
 }
 
 impl HostMessage {
+    /// The message's type.
     pub fn kind(&self) -> MessageKind {
         match self {
             HostMessage::Hello { .. } => MessageKind::Hello,
@@ -296,6 +347,7 @@ impl HostMessage {
         }
     }
 
+    /// The payload bytes (PROTOCOL.md, section 5), without the frame around them.
     pub fn payload(&self) -> Vec<u8> {
         let mut p = Vec::new();
         match self {
@@ -325,6 +377,8 @@ impl HostMessage {
         Ok(encode_frame(self.kind().as_byte(), seq, &self.payload())?)
     }
 
+    /// The host message in a good frame, checking its length and every value; a robot-to-host
+    /// or unknown type is `UnknownType`.
     pub fn decode(frame: &Frame) -> Result<HostMessage, ProtocolError> {
         let p = frame.payload.as_slice();
         let mut r = Reader { bytes: p };
@@ -393,6 +447,7 @@ impl HostMessage {
 }
 
 impl RobotMessage {
+    /// The message's type.
     pub fn kind(&self) -> MessageKind {
         match self {
             RobotMessage::HelloReply(_) => MessageKind::HelloReply,
@@ -402,6 +457,7 @@ impl RobotMessage {
         }
     }
 
+    /// The payload bytes (PROTOCOL.md, section 5), without the frame around them.
     pub fn payload(&self) -> Vec<u8> {
         let mut p = Vec::new();
         match self {
@@ -450,6 +506,8 @@ impl RobotMessage {
         Ok(encode_frame(self.kind().as_byte(), seq, &self.payload())?)
     }
 
+    /// The robot message in a good frame, checking its length and values (a model name must be
+    /// UTF-8); a host-to-robot or unknown type is `UnknownType`.
     pub fn decode(frame: &Frame) -> Result<RobotMessage, ProtocolError> {
         let p = frame.payload.as_slice();
         let mut r = Reader { bytes: p };
@@ -527,6 +585,7 @@ pub fn current_to_wire(current_a: f64) -> i16 {
     (current_a * 100.0).round() as i16
 }
 
+/// The wire's 10 mA units to amperes.
 pub fn current_from_wire(current_10ma: i16) -> f64 {
     current_10ma as f64 / 100.0
 }
@@ -536,6 +595,7 @@ pub fn energy_to_wire(energy_j: f64) -> u32 {
     (energy_j * 1e6).round() as u32
 }
 
+/// The wire's microjoules to joules.
 pub fn energy_from_wire(energy_uj: u32) -> f64 {
     energy_uj as f64 * 1e-6
 }

@@ -98,7 +98,9 @@ impl std::fmt::Debug for Restart {
 pub struct SerialOptions {
     /// 115200: the target and state exchange takes 7.9 ms of a 10 ms period at this rate.
     pub baud_rate: u32,
+    /// Real-time steps for a real robot, as fast as replies come for the emulator.
     pub pacing: Pacing,
+    /// Who stands the robot up in `reset`: a human operator, or the emulator on request.
     pub restart: Restart,
     /// How long to wait for the reply to one packet before sending it again (25 ms: three
     /// times the exchange's transmission time at 115200 baud).
@@ -169,6 +171,7 @@ pub struct LinkStats {
     pub bad_headers: u64,
     /// Times the decoder lost the frame boundary.
     pub resyncs: u64,
+    /// Bytes thrown away while searching for a start marker.
     pub bytes_discarded: u64,
     /// Good frames that were not the awaited reply (late replies to a lost exchange).
     pub stale_replies: u64,
@@ -330,6 +333,7 @@ impl SerialRobot {
         self.robot.as_ref()
     }
 
+    /// The link's counts so far, its decoder's included.
     pub fn stats(&self) -> LinkStats {
         let d: DecoderStats = self.decoder.stats();
         LinkStats {
