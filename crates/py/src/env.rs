@@ -54,9 +54,13 @@ pub enum EnvError {
 /// are clipped into them, see `OBSERVATION`).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct ObsField {
+    /// Identifier of the element, e.g. "right_hip_rad".
     pub name: &'static str,
+    /// Its unit, or for a flag what its values mean.
     pub unit: &'static str,
+    /// Lower bound, in `unit`.
     pub low: f64,
+    /// Upper bound, in `unit`.
     pub high: f64,
 }
 
@@ -149,22 +153,31 @@ impl Default for RewardWeights {
 /// What one step returns.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Step {
+    /// The observation at the end of the period, laid out as `OBSERVATION`, clipped to its
+    /// bounds.
     pub observation: [f64; OBS_LEN],
+    /// The weighted reward of the period (see `RewardWeights`).
     pub reward: f64,
     /// The raw value of each term of `TERMS` (before its weight).
     pub terms: [f64; TERMS.len()],
+    /// The robot failed (fell, or the simulation diverged): the episode is over.
     pub terminated: bool,
+    /// The episode reached its planned length without failing.
     pub truncated: bool,
+    /// Why the robot failed, if it did.
     pub failure: Option<FailureReason>,
     /// What the host's filter changed in this step's targets.
     pub filter: FilterReport,
+    /// The free foot entered one of the step critic's imaginary obstacles this period (its -1).
     pub obstacle_hit: bool,
 }
 
 /// The environment's configuration.
 #[derive(Debug, Clone)]
 pub struct EnvConfig {
+    /// The scenario: robot, simulation, schedule and critics.
     pub scenario: Scenario,
+    /// Weights of the reward terms.
     pub weights: RewardWeights,
 }
 
@@ -224,6 +237,8 @@ impl BipedEnv {
         Scenario::load(path).map_err(|e| EnvError::Scenario(e.to_string()))
     }
 
+    /// Build the environment: the simulator, the host's target filter and the critics of the
+    /// scenario. Fails on a reward weight that is not finite. Call `reset` before `step`.
     pub fn new(config: EnvConfig) -> Result<BipedEnv, EnvError> {
         let EnvConfig { scenario, weights } = config;
         for (name, w) in [
@@ -302,10 +317,12 @@ impl BipedEnv {
         })
     }
 
+    /// The scenario the environment was built from.
     pub fn scenario(&self) -> &Scenario {
         &self.scenario
     }
 
+    /// The reward weights.
     pub fn weights(&self) -> RewardWeights {
         self.weights
     }
@@ -315,6 +332,7 @@ impl BipedEnv {
         self.critic_share
     }
 
+    /// Length of one step, s: the robot's control period.
     pub fn control_period_s(&self) -> f64 {
         self.dt
     }
