@@ -52,6 +52,7 @@ pub fn mean_action(cpg_rad: &[f64; LEG_JOINTS], proposals: &[Proposal]) -> [f64;
 pub struct Actor {
     params: ActorParams,
     control_period_s: f64,
+    /// The Gaussian unit, whose random stream is saved in checkpoints.
     pub gaussian: GaussianUnit,
     perturbation_rad: [f64; LEG_JOINTS],
     command_rad: [f64; LEG_JOINTS],
@@ -59,6 +60,8 @@ pub struct Actor {
 }
 
 impl Actor {
+    /// An actor with these settings for this control period, s; `seed` seeds the Gaussian
+    /// unit.
     pub fn new(params: &ActorParams, control_period_s: f64, seed: u64) -> Self {
         Actor {
             params: params.clone(),

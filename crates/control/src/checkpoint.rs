@@ -10,26 +10,38 @@ use crate::pretrain::PretrainReport;
 use crate::scenario::Scenario;
 use serde::{Deserialize, Serialize};
 
+/// The `format` field of every checkpoint file.
 pub const FORMAT: &str = "biped-checkpoint";
+/// The checkpoint format version this program writes and reads; any other is refused.
 pub const FORMAT_VERSION: u32 = 2;
 
 /// What stage of training a checkpoint holds.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum Stage {
+    /// After pre-training (section 4.1), before any learning run.
     Pretrained,
+    /// After learning on the simulator (sections 4.2-4.3).
     LearnedSim,
+    /// After the extra learning on the hardware robot, or its emulator (section 4.3).
     LearnedHardware,
 }
 
+/// A checkpoint file: what was learned, what it was learned on, and how far learning went.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Checkpoint {
+    /// Always [`FORMAT`].
     pub format: String,
+    /// Always [`FORMAT_VERSION`] when written by this program.
     pub format_version: u32,
+    /// Which stage of training it holds.
     pub stage: Stage,
+    /// The scenario it was trained with, in full.
     pub scenario: Scenario,
+    /// The run's seed.
     pub seed: u64,
+    /// Every learning module's state.
     pub controller: ControllerState,
     /// The learning run so far (empty after pre-training).
     pub progress: Progress,
@@ -40,19 +52,36 @@ pub struct Checkpoint {
 /// Why a checkpoint was refused.
 #[derive(Debug, thiserror::Error)]
 pub enum CheckpointError {
+    /// The file is JSON but its `format` is not [`FORMAT`].
     #[error("{file}: not a biped checkpoint ({detail})")]
-    NotACheckpoint { file: String, detail: String },
+    NotACheckpoint {
+        /// The file, as the caller named it.
+        file: String,
+        /// The `format` found, and the one expected.
+        detail: String,
+    },
+    /// The file's format version is not this program's.
     #[error("{file}: checkpoint format version {found}, this program reads version {expected}")]
     Version {
+        /// The file, as the caller named it.
         file: String,
+        /// The version in the file (0 if it has none).
         found: u64,
+        /// [`FORMAT_VERSION`].
         expected: u32,
     },
+    /// The file is not JSON, lacks or mistypes a field, or holds an invalid scenario.
     #[error("{file}: damaged checkpoint: {detail}")]
-    Damaged { file: String, detail: String },
+    Damaged {
+        /// The file, as the caller named it.
+        file: String,
+        /// The JSON parser's or the scenario check's message.
+        detail: String,
+    },
 }
 
 impl Checkpoint {
+    /// A checkpoint of the current format and version; the scenario is copied in.
     pub fn new(
         stage: Stage,
         scenario: &Scenario,
@@ -116,6 +145,7 @@ impl Checkpoint {
         Ok(checkpoint)
     }
 
+    /// The checkpoint as compact JSON text.
     pub fn to_json(&self) -> String {
         serde_json::to_string(self).expect("a checkpoint serialises")
     }

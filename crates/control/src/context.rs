@@ -7,6 +7,7 @@ use biped_robot::{Leg, Sensors, LEG_JOINTS};
 /// The state of one control period, shared by the CPG, the guardians and the critics.
 #[derive(Debug, Clone, Copy)]
 pub struct StepContext {
+    /// What the encoders say: joint angles, posture, body height, feet and lower foot.
     pub sensors: Sensors,
     /// p(t), p(t-1), p(t-2).
     pub posture_history_rad: [f64; 3],
@@ -16,6 +17,7 @@ pub struct StepContext {
     pub phase: f64,
     /// The step-length command of the moment (ramped, section 4.2).
     pub step_length_m: f64,
+    /// The walking period T commanded, s.
     pub period_s: f64,
     /// The leg the gait clock says supports the body now. The guardians act on this leg's
     /// ankle and knee: it changes once per half period, where the encoder-derived lower foot
@@ -41,10 +43,12 @@ impl PostureHistory {
         }
     }
 
+    /// Shift in a new reading as p(t), rad; the oldest is dropped.
     pub fn push(&mut self, posture_rad: f64) {
         self.values = [posture_rad, self.values[0], self.values[1]];
     }
 
+    /// p(t), p(t-1), p(t-2), rad.
     pub fn values(&self) -> [f64; 3] {
         self.values
     }

@@ -73,7 +73,9 @@ impl Mode {
 
 /// A registered guardian and the weight of its critic in the total critic.
 pub struct Registered {
+    /// The guardian.
     pub guardian: Box<dyn Guardian>,
+    /// Its critic's weight in the total critic (Figure 10); 0 leaves it out.
     pub critic_weight: f64,
     acted: bool,
 }
@@ -81,13 +83,19 @@ pub struct Registered {
 /// What happened in one control period, for figures and statistics.
 #[derive(Debug, Clone, Copy)]
 pub struct StepRecord {
+    /// The state the action was chosen at.
     pub ctx: StepContext,
     /// The action y drawn by the Gaussian unit, and the filtered joint targets sent.
     pub action_rad: [f64; LEG_JOINTS],
+    /// The joint targets sent, rad: y clamped to the command limits, rate-limited and
+    /// low-pass filtered.
     pub targets_rad: [f64; LEG_JOINTS],
     /// The total critic of the transition into this state, and its scaled value.
     pub total_critic: f64,
+    /// The scaled total critic (r_hat: eq. 9 for SSR, (r - r_bar) / sigma for SRV) the previous
+    /// action learned from; 0 at an episode's first period.
     pub r_hat: f64,
+    /// The standard deviation y was drawn with, rad.
     pub sigma_rad: f64,
     /// Whether the posture guardian intervened at this state.
     pub posture_acting: bool,
@@ -97,13 +105,18 @@ pub struct StepRecord {
 
 /// The learning architecture.
 pub struct Controller {
+    /// The central pattern generator.
     pub cpg: Cpg,
+    /// The registered guardians, in registration order.
     pub guardians: Vec<Registered>,
+    /// The exploration rule (SSR or SRV) that scales the total critic.
     pub exploration: ExplorationRule,
     /// With `actor.search = episode`: the search over the CPG's weights, one draw a learning
     /// episode (`crate::search`); the per-period search is then off.
     pub episode_search: Option<EpisodeSearch>,
+    /// The Gaussian unit and the joint-level output stage.
     pub actor: Actor,
+    /// What learns at present.
     pub mode: Mode,
     supervised: Option<f64>,
     teacher_trust_delay_s: f64,
@@ -222,6 +235,7 @@ impl Controller {
         Some(self.guardians.remove(i).guardian)
     }
 
+    /// Change what learns; each guardian is told whether its critic learns.
     pub fn set_mode(&mut self, mode: Mode) {
         self.mode = mode;
         for g in &mut self.guardians {
@@ -468,15 +482,21 @@ impl Controller {
 /// unit's random stream).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct ControllerState {
+    /// The CPG's CMAC.
     pub cpg: biped_learn::Cmac,
+    /// Each guardian's saved state, keyed by its name.
     pub guardians: std::collections::BTreeMap<String, serde_json::Value>,
+    /// The exploration rule and its state (rmax, rmin, sigma for SSR).
     pub exploration: ExplorationRule,
+    /// The Gaussian unit, its random stream included.
     pub gaussian: biped_learn::GaussianUnit,
+    /// The episode search's state, when searching by episode.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub episode_search: Option<EpisodeSearch>,
 }
 
 impl Controller {
+    /// Everything learned so far, for a checkpoint.
     pub fn save(&self) -> ControllerState {
         ControllerState {
             cpg: self.cpg.cmac.clone(),

@@ -71,13 +71,16 @@ struct Pending {
 /// A correction CMAC and its learning rate.
 #[derive(Debug, Clone, Serialize, Deserialize)]
 pub struct CorrectionCmac {
+    /// The CMAC; its outputs are corrections, rad, added to the CPG's joint positions.
     pub cmac: Cmac,
+    /// Learning rate alpha of eq. (1).
     pub alpha: f64,
     #[serde(skip)]
     pending: Option<Pending>,
 }
 
 impl CorrectionCmac {
+    /// A correction CMAC with these weights and rate and no pending proposal.
     pub fn new(cmac: Cmac, alpha: f64) -> Self {
         CorrectionCmac {
             cmac,

@@ -37,12 +37,15 @@ use serde::{Deserialize, Serialize};
 
 /// Ranges of the CPG's inputs (section 4.1): phase, walking period, step length.
 pub const PERIOD_RANGE_S: [f64; 2] = [0.0, 2.0];
+/// Range of the CPG's step-length input (section 4.1), m; the period range is above.
 pub const STEP_LENGTH_RANGE_M: [f64; 2] = [-0.1, 0.3];
 
 /// The CPG: its CMAC and learning rates.
 #[derive(Debug, Clone, Serialize, Deserialize)]
 pub struct Cpg {
+    /// The CMAC of (phase, walking period, step length), six joint positions out, rad.
     pub cmac: Cmac,
+    /// Learning rate alpha of eq. (1).
     pub alpha: f64,
     #[serde(skip)]
     pending: Option<Activation>,
@@ -61,15 +64,19 @@ pub struct Cpg {
 /// What CPG pre-training measured.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct CpgPretrainReport {
+    /// LMS steps taken, all epochs.
     pub samples: u64,
     /// RMS joint error on the training grid after the last epoch.
     pub train_rms_error_rad: f64,
     /// RMS joint error against the ideal gait at random (S, T) points off the grid.
     pub held_out_rms_error_rad: f64,
+    /// Number of off-grid points the held-out error is measured at.
     pub held_out_points: usize,
 }
 
 impl Cpg {
+    /// An untrained CPG (all weights zero) of this size, with the phase input's layers shifted
+    /// as `phase_shifts` says.
     pub fn new(
         size: &CmacSize,
         phase_shifts: PhaseShifts,
@@ -235,11 +242,13 @@ impl Cpg {
         self.perturbation = eps;
     }
 
+    /// Remove the episode search's perturbation: the output is the weights' own again.
     pub fn clear_perturbation(&mut self) {
         self.perturbation.clear();
         self.perturbed_by = [0.0; LEG_JOINTS];
     }
 
+    /// Forget the last output, so that no update follows it (a new episode).
     pub fn clear(&mut self) {
         self.pending = None;
     }

@@ -13,7 +13,9 @@ use biped_robot::{FailureReason, Readings, Robot, RobotError, Sensors};
 pub struct Schedule {
     /// Planned length of the walk.
     pub duration_s: f64,
+    /// Desired step length S once ramped up, m.
     pub step_length_m: f64,
+    /// Walking period T, s.
     pub period_s: f64,
     /// Ramp time of the step length, up at the start and down before the end.
     pub ramp_s: f64,
@@ -46,11 +48,15 @@ impl Schedule {
 pub struct EpisodeSummary {
     /// Time walked before failure, or the planned duration.
     pub walk_s: f64,
+    /// Why it ended early, if it did.
     pub failure: Option<FailureReason>,
+    /// Control periods stepped.
     pub control_periods: u64,
     /// Control periods in which the posture guardian intervened.
     pub posture_periods: u64,
+    /// Times the free foot entered a step obstacle.
     pub obstacle_hits: u64,
+    /// Electrical energy drawn over the episode, J.
     pub energy_j: f64,
     /// Operator dead time before it (hardware restarts).
     pub dead_time_s: f64,
@@ -64,6 +70,7 @@ pub struct EpisodeSummary {
 }
 
 impl EpisodeSummary {
+    /// Whether it ended without a failure.
     pub fn completed(&self) -> bool {
         self.failure.is_none()
     }

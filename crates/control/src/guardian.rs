@@ -36,6 +36,8 @@ use biped_robot::{FailureReason, LEG_JOINTS};
 /// Joint positions a controller proposes: `Some` for the joints it controls.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct Proposal {
+    /// Proposed position of each leg joint, rad, in the order of `biped_robot::joint_at`;
+    /// `None` for a joint the controller leaves alone.
     pub joints_rad: [Option<f64>; LEG_JOINTS],
 }
 

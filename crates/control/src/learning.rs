@@ -37,11 +37,15 @@ use serde::{Deserialize, Serialize};
 pub struct EpisodeRow {
     /// Learning time (walking, simulated) at the end of the episode.
     pub end_s: f64,
+    /// Time walked, s: up to the failure, or the whole target walk.
     pub walk_s: f64,
+    /// Why it ended early, if it did.
     pub failure: Option<FailureReason>,
     /// Fraction of control periods in which the posture guardian intervened.
     pub posture_fraction: f64,
+    /// Times the free foot entered a step obstacle.
     pub obstacle_hits: u64,
+    /// Restart time before the episode, s (operator dead time on hardware).
     pub dead_time_s: f64,
     /// Forward travel from the encoders (see `EpisodeSummary::odometry_m`).
     #[serde(default)]
@@ -54,12 +58,16 @@ pub struct EpisodeRow {
 /// Where a learning run stands; saved in checkpoints so a run resumes where it stopped.
 #[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
 pub struct Progress {
+    /// Episodes recorded, confirmation walks included.
     pub episodes: u64,
     /// Time spent walking (simulated, or real on hardware).
     pub walking_s: f64,
     /// Time spent restarting after falls (hardware).
     pub dead_s: f64,
+    /// Longest walk so far, s.
     pub longest_walk_s: f64,
+    /// A target walk has been confirmed by the frozen controller. Learning then ends, or with
+    /// `learning.continue_sim_hours` goes on and confirms again.
     pub learned: bool,
     /// Walking time when the first confirmed walk ended (its confirmations included).
     pub walking_s_to_learn: Option<f64>,
@@ -73,13 +81,16 @@ pub struct Progress {
     /// confirmed again, and those final confirmation walks.
     #[serde(default)]
     pub continued: bool,
+    /// Walk times of the confirmation after continued learning, s.
     #[serde(default)]
     pub final_confirmation_walks_s: Vec<f64>,
+    /// Whether every walk of that final confirmation reached the target.
     #[serde(default)]
     pub learned_after_continuing: bool,
     /// The start seed of the last learning episode (the episode search's pairs share one).
     #[serde(default)]
     pub last_learning_seed: Option<u64>,
+    /// Every episode so far, in order.
     pub rows: Vec<EpisodeRow>,
 }
 
@@ -122,7 +133,9 @@ impl Progress {
 /// What the caller wants after an episode.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Flow {
+    /// Go on learning.
     Continue,
+    /// Stop after this episode (the progress stays resumable).
     Stop,
 }
 

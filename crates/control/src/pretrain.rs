@@ -32,17 +32,25 @@ use serde::{Deserialize, Serialize};
 pub struct PhaseReport {
     /// Control periods (samples) run.
     pub samples: u64,
+    /// Simulated time walked, s.
     pub sim_s: f64,
+    /// Episodes run.
     pub episodes: u64,
     /// Phase-specific final error (see `error_name`), over the last fifth of the samples.
     pub final_error: f64,
+    /// What `final_error` measures: `mean_abs_posture_rad` for the posture phase,
+    /// `mean_abs_td_error` (the mean |total critic|) for the critics.
     pub error_name: String,
 }
 
+/// What the three phases of pre-training measured.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct PretrainReport {
+    /// The CPG's LMS phase.
     pub cpg: CpgPretrainReport,
+    /// The posture CMAC with its two teachers (zero counts if the phase was skipped).
     pub posture: PhaseReport,
+    /// The critics (zero counts if the phase was skipped).
     pub critics: PhaseReport,
 }
 

@@ -26,6 +26,7 @@ pub const PUSH_SPEED_CHANGE_M_S: f64 = 0.1;
 /// One case of the grid: a name and what it changes.
 #[derive(Debug, Clone, Copy)]
 pub struct Case {
+    /// Identifier of the case, e.g. `masses_x0.95`, used in tables.
     pub name: &'static str,
     change: fn(&mut Scenario),
 }
@@ -147,14 +148,18 @@ impl Case {
 /// How one case went.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct CaseResult {
+    /// The case's name.
     pub case: String,
+    /// Time of each walk, s.
     pub walks_s: Vec<f64>,
     /// Per walk: a target walk (the target length, no failure, the distance walked).
     pub passed: Vec<bool>,
+    /// Per walk: why it failed, as the failure's name, or `None`.
     pub failure_reasons: Vec<Option<String>>,
 }
 
 impl CaseResult {
+    /// Whether every walk of the case passed.
     pub fn all_passed(&self) -> bool {
         self.passed.iter().all(|&p| p)
     }
@@ -170,8 +175,11 @@ pub fn robustness_seed(seed: u64, case: usize, n: u64) -> u64 {
 /// run's seed (a checkpoint's, or a learning run's end).
 #[derive(Debug, Clone, Copy)]
 pub struct Learned<'a> {
+    /// The scenario it learned on.
     pub scenario: &'a Scenario,
+    /// Its learned state.
     pub controller: &'a ControllerState,
+    /// The run's seed, from which the grid's starts are drawn.
     pub seed: u64,
 }
 

@@ -60,7 +60,10 @@ impl GaitParams {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct CmacSize {
+    /// Cells per input, one entry per input in the CMAC's input order (section 4.1:
+    /// how many distinct values the CMAC tells apart on that input).
     pub resolutions: Vec<usize>,
+    /// Number of generalisation layers, each a "boxes" network shifted against the others.
     pub layers: usize,
 }
 
@@ -68,6 +71,7 @@ pub struct CmacSize {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct CriticParams {
+    /// Size of the critic's CMAC; its inputs are those of the guardian it belongs to.
     pub size: CmacSize,
     /// Discount gamma of eq. (4).
     pub gamma: f64,
@@ -131,10 +135,14 @@ impl CpgParams {
     }
 }
 
+/// How the CPG learns from the guardians' corrective actions (`CpgParams::learn_from_guardians`).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum GuardianLearning {
+    /// Through eq. (1) alone: the corrections are part of the action y the CPG is moved towards.
     Reinforcement,
+    /// Also by LMS towards the guardians' mean action while they intervene; eq. (1) then
+    /// reinforces only the exploration, y - mu.
     Supervised,
 }
 
@@ -142,13 +150,17 @@ pub enum GuardianLearning {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct PostureParams {
+    /// Whether the posture guardian is registered (its action CMAC and its critic).
     pub enabled: bool,
     /// Intervenes when |posture| exceeds this (section 4.2: pi/20).
     pub threshold_rad: f64,
     /// Inputs p(t), p(t-1), p(t-2) are truncated at +- this (section 4.1: pi/5).
     pub clip_rad: f64,
+    /// Size of the posture action CMAC.
     pub size: CmacSize,
+    /// Learning rate alpha of eq. (1) for the posture CMAC's corrections.
     pub alpha: f64,
+    /// The posture TD critic (Figure 10), on the same inputs as the action CMAC.
     pub critic: CriticParams,
 }
 
@@ -173,6 +185,7 @@ impl PostureParams {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct HeightParams {
+    /// Whether the height guardian is registered (its action CMAC and its critic).
     pub enabled: bool,
     /// Intervenes when the height leaves this band around its running average (section 4.2).
     pub band_m: f64,
@@ -180,8 +193,11 @@ pub struct HeightParams {
     pub average_time_s: f64,
     /// Range of the CMAC's body height input.
     pub height_range_m: [f64; 2],
+    /// Size of the height action CMAC.
     pub size: CmacSize,
+    /// Learning rate alpha of eq. (1) for the height CMAC's corrections.
     pub alpha: f64,
+    /// The height TD critic (Figure 10), on the same inputs as the action CMAC.
     pub critic: CriticParams,
 }
 
@@ -210,10 +226,13 @@ impl HeightParams {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct StepParams {
+    /// Whether the step critic is registered.
     pub enabled: bool,
+    /// Height of the imaginary obstacles, m: a foot at or above it clears them.
     pub obstacle_height_m: f64,
     /// Obstacle length = `obstacle_length_per_step` x S + `obstacle_length_offset_m`.
     pub obstacle_length_per_step: f64,
+    /// Constant part of the obstacle length, m.
     pub obstacle_length_offset_m: f64,
     /// No obstacles while they would be shorter than this (small step-length commands).
     #[serde(default)]
@@ -253,6 +272,7 @@ impl StepParams {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct EnergyParams {
+    /// Whether the energy critic is registered.
     pub enabled: bool,
     /// Reinforcement = -(energy in the control period) / this.
     pub energy_scale_j: f64,
@@ -270,6 +290,7 @@ impl EnergyParams {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct BangBangParams {
+    /// Whether the bang-bang controller is registered (the hardware phase switches it on).
     pub enabled: bool,
     /// Acts when |posture| exceeds this (section 4.3: pi/10).
     pub threshold_rad: f64,
@@ -277,6 +298,7 @@ pub struct BangBangParams {
     pub size: CmacSize,
     /// Magnitude of its initial action at the hips (it learns from there).
     pub hip_action_rad: f64,
+    /// Learning rate alpha of eq. (1) for its CMAC.
     pub alpha: f64,
 }
 
@@ -300,16 +322,25 @@ impl BangBangParams {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct CriticWeights {
+    /// Weight of the posture critic; only enabled critics count, and the total is their
+    /// weighted average.
     pub posture: f64,
+    /// Weight of the body height critic.
     pub height: f64,
+    /// Weight of the energy critic.
     pub energy: f64,
+    /// Weight of the step (obstacle) critic.
     pub step: f64,
 }
 
+/// The exploration rule that turns the total critic into the scaled reinforcement r_hat and,
+/// with the per-period search, sets the Gaussian's standard deviation.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum ExplorationKind {
+    /// Self Scaling Reinforcement (eqs. 9-15 and eq. 2).
     Ssr,
+    /// The Stochastic Real-Valued unit (eqs. 7-8).
     Srv,
 }
 
@@ -317,7 +348,10 @@ pub enum ExplorationKind {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct SsrSettings {
+    /// lambda of eqs. (12)-(13), in (0, 1): the share of rmax and rmin kept at each control
+    /// period (close to 1 forgets slowly).
     pub lambda: f64,
+    /// gamma of eq. (15), in (0, 1): the averaging factor of sigma.
     pub gamma: f64,
     /// Search factor k: the Gaussian's standard deviation is k sigma.
     pub k: f64,
@@ -329,7 +363,9 @@ pub struct SsrSettings {
 pub struct SrvSettings {
     /// Rate of the running average of r.
     pub rho: f64,
+    /// Search factor k of eq. (8): sigma = k (max(r) - r_bar).
     pub k: f64,
+    /// Smallest sigma, rad, so that eq. (7) never divides by zero.
     pub sigma_floor: f64,
 }
 
@@ -337,8 +373,11 @@ pub struct SrvSettings {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct ActorParams {
+    /// Which exploration rule scales the total critic.
     pub exploration: ExplorationKind,
+    /// SSR's constants (used with `exploration = ssr`).
     pub ssr: SsrSettings,
+    /// SRV's constants (used with `exploration = srv`).
     pub srv: SrvSettings,
     /// Exploration perturbations are generated as relative increments accumulated over time
     /// (a leaky accumulator with this time constant) rather than drawn afresh every period.
@@ -409,8 +448,12 @@ impl ActorParams {
 #[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum SearchScope {
+    /// The Gaussian unit draws a new action around the mean every control period (the
+    /// paper).
     #[default]
     Step,
+    /// The CPG's weights are perturbed once per learning episode, in antithetic pairs
+    /// (`crate::search`); the per-period standard deviation is then zero.
     Episode,
 }
 
@@ -463,10 +506,16 @@ impl Default for EpisodeSearchSettings {
 pub struct PretrainParams {
     /// CPG by LMS on ideal gaits: step lengths and periods of the training grid.
     pub cpg_step_lengths_m: [f64; 2],
+    /// Shortest and longest walking period T of the training grid, s.
     pub cpg_periods_s: [f64; 2],
+    /// Points along each axis of the (S, T) grid, both ends included.
     pub cpg_grid_points: usize,
+    /// Phases taken per gait period at each grid point, each jittered within its share of
+    /// the period.
     pub cpg_phase_samples: usize,
+    /// Passes of LMS over the whole grid.
     pub cpg_epochs: usize,
+    /// LMS learning rate of the CPG's pre-training.
     pub cpg_alpha: f64,
     /// Posture CMAC with two PD teachers (Figure 12), in simulated seconds.
     pub posture_sim_s: f64,
@@ -477,12 +526,17 @@ pub struct PretrainParams {
     pub posture_disturbance_rad: f64,
     /// PD teacher on the posture CMAC's ankle output.
     pub ankle_teacher_kp: f64,
+    /// Its derivative gain, rad of ankle per rad/s of posture rate (its proportional gain,
+    /// `ankle_teacher_kp`, is rad per rad).
     pub ankle_teacher_kd: f64,
     /// PD teacher on the CPG's step-length command.
     pub step_teacher_kp: f64,
+    /// Its derivative gain, m of step length per rad/s of posture rate (its proportional
+    /// gain, `step_teacher_kp`, is m per rad).
     pub step_teacher_kd: f64,
     /// Critics, with a standard deviation switching on at random times, in simulated seconds.
     pub critic_sim_s: f64,
+    /// The standard deviation while it is switched on, rad.
     pub critic_sigma_rad: f64,
     /// Mean time between switches of the critic pre-training's standard deviation.
     pub critic_switch_mean_s: f64,
@@ -593,22 +647,39 @@ impl LearningParams {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Scenario {
+    /// Short name of the scenario; it is part of the default output directory, so it is 1 to 64
+    /// letters, digits, `-`, `_` or `.`, not starting with `.`.
     pub name: String,
+    /// What the scenario is for, in words.
     pub description: String,
     /// The default seed of every run of this scenario.
     pub seed: u64,
+    /// The robot: links, cart, motors, PID loops, encoders and failure thresholds.
     pub robot: RobotParams,
+    /// The simulator: physics settings, the world and the imperfections that make the simulated
+    /// robot differ from the model.
     pub sim: SimParams,
+    /// The walking pattern asked for.
     pub gait: GaitParams,
+    /// The central pattern generator.
     pub cpg: CpgParams,
+    /// The posture guardian.
     pub posture: PostureParams,
+    /// The body height guardian.
     pub height: HeightParams,
+    /// The step constraint.
     pub step: StepParams,
+    /// The energy constraint.
     pub energy: EnergyParams,
+    /// The bang-bang posture controller of the hardware phase.
     pub bang_bang: BangBangParams,
+    /// Weights of the total critic.
     pub critic: CriticWeights,
+    /// The actor, its exploration and its output stage.
     pub actor: ActorParams,
+    /// Pre-training.
     pub pretrain: PretrainParams,
+    /// The learning run.
     pub learning: LearningParams,
     /// Reasons for the values of the learning sections, keyed by dotted path.
     #[serde(default, skip_serializing_if = "BTreeMap::is_empty")]
@@ -621,6 +692,7 @@ pub const PAPER_JSON: &str = include_str!("../../../scenarios/paper.json");
 pub const PAPER_LABEL: &str = "<embedded scenarios/paper.json>";
 /// The embedded robot of the hardware emulator, `scenarios/hardware.json`.
 pub const HARDWARE_JSON: &str = include_str!("../../../scenarios/hardware.json");
+/// How errors name the embedded hardware scenario.
 pub const HARDWARE_LABEL: &str = "<embedded scenarios/hardware.json>";
 
 impl Scenario {

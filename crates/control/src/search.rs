@@ -72,6 +72,8 @@ pub struct EpisodeSearch {
 }
 
 impl EpisodeSearch {
+    /// A fresh search: no pair under way, SSR at its initial range and sigma, and a
+    /// Gaussian unit of its own seeded from `seed`.
     pub fn new(p: &EpisodeSearchSettings, seed: u64) -> Result<Self, ControlError> {
         Ok(EpisodeSearch {
             ssr: Ssr::new(SsrParams {

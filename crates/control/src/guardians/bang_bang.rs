@@ -18,6 +18,9 @@ use crate::guardian::{Guardian, Proposal};
 use crate::scenario::BangBangParams;
 use biped_robot::LEG_JOINTS;
 
+/// The bang-bang posture controller (section 4.3): while |posture| exceeds its threshold it
+/// proposes corrections of the supporting ankle and both hips (at first the hips only), and
+/// learns them by eq. (1); it has no critic.
 pub struct BangBangGuardian {
     threshold_rad: f64,
     actor: CorrectionCmac,

@@ -6,6 +6,8 @@ use crate::error::ControlError;
 use crate::guardian::{Guardian, GuardianRole};
 use biped_robot::FailureReason;
 
+/// The energy critic (section 3.2): never acts, critiques every period with the negative of
+/// the energy drawn, scaled.
 pub struct EnergyGuardian {
     energy_scale_j: f64,
 }

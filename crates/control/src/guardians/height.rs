@@ -19,6 +19,8 @@ use biped_robot::{joint_index, FailureReason, JointKind, LEG_JOINTS};
 /// Excess over the band at which the raw reinforcement reaches -1.
 pub const HEIGHT_SPAN_M: f64 = 0.1;
 
+/// The body height guardian (Figure 6): corrects the supporting knee while the height is
+/// outside its band, and critiques by TD.
 pub struct HeightGuardian {
     params: HeightParams,
     control_period_s: f64,
@@ -27,6 +29,8 @@ pub struct HeightGuardian {
 }
 
 impl HeightGuardian {
+    /// A height guardian with untrained CMACs; `control_period_s` (s) sets the running
+    /// average's step.
     pub fn new(params: &HeightParams, control_period_s: f64) -> Result<Self, ControlError> {
         let [lo, hi] = params.height_range_m;
         let inputs = [("step_length_m", -0.1, 0.3), ("body_height_m", lo, hi)];

@@ -19,6 +19,8 @@ use crate::scenario::PostureParams;
 use biped_learn::TdCritic;
 use biped_robot::{FailureReason, LEG_JOINTS};
 
+/// The posture guardian (Figure 5): corrects the supporting ankle and both hips while the
+/// posture is beyond its threshold, and critiques by TD.
 pub struct PostureGuardian {
     params: PostureParams,
     core: ActorCritic,
@@ -28,6 +30,7 @@ pub struct PostureGuardian {
 }
 
 impl PostureGuardian {
+    /// A posture guardian with untrained CMACs and no teacher.
     pub fn new(params: &PostureParams) -> Result<Self, ControlError> {
         let c = params.clip_rad;
         let inputs = [

@@ -32,6 +32,8 @@ use crate::guardian::{Guardian, GuardianRole};
 use crate::scenario::StepParams;
 use biped_robot::{FailureReason, Leg};
 
+/// The step critic (Figure 7): -1 for each entry of the free foot into an obstacle, 0
+/// otherwise; never acts.
 pub struct StepGuardian {
     params: StepParams,
     inside: bool,
@@ -41,6 +43,7 @@ pub struct StepGuardian {
 }
 
 impl StepGuardian {
+    /// A step critic with no obstacle pattern anchored yet.
     pub fn new(params: &StepParams) -> Self {
         StepGuardian {
             params: params.clone(),
