@@ -194,7 +194,7 @@ impl StateReport {
         .fold(0, |bits, (_, bit)| bits | bit)
     }
 
-    /// The status of a flag byte. Reserved bits are ignored, so a newer robot's extra flags do not break an older host.
+    /// Reserved bits are ignored, so a newer robot's extra flags do not break an older host.
     pub fn status_from_flags(flags: u8) -> Status {
         Status {
             torque_on: flags & flag::TORQUE_ON != 0,
