@@ -11,7 +11,8 @@
 //! through eq. (1), not also by supervised LMS); `no_reinforcement` (eq. (1) and the search
 //! off: no exploration, no reinforcement update of the CPG or of a guardian, so the CPG
 //! changes only by the supervised copy of the guardians' corrections; the critics still learn,
-//! with nothing to act on); `randomised` (beyond the paper: the learning episodes walk
+//! with nothing to act on); `no_trust_region` (the episode search's moves after a confirmation
+//! unbounded, `actor.episode_search.trust_region_rad` = 0); `randomised` (beyond the paper: the learning episodes walk
 //! changed robots and worlds, `learning.randomised`, see `biped_control::randomise`).
 //!
 //! Every run's final controller is walked frozen afterwards (`super::outcome`): cost of
@@ -34,7 +35,7 @@ use biped_control::Scenario;
 use serde::{Deserialize, Serialize};
 use std::process::ExitCode;
 
-pub const VARIANTS: [&str; 11] = [
+pub const VARIANTS: [&str; 12] = [
     "paper",
     "no_guardian_pretraining",
     "no_cpg_pretraining",
@@ -45,6 +46,7 @@ pub const VARIANTS: [&str; 11] = [
     "srv",
     "reinforcement_only",
     "no_reinforcement",
+    "no_trust_region",
     "randomised",
 ];
 
@@ -73,6 +75,8 @@ pub fn variant(base: &Scenario, name: &str) -> Result<(Scenario, bool)> {
             s.posture.alpha = 0.0;
             s.height.alpha = 0.0;
         }
+        // The episode search unbounded after a confirmation, as the paper's search is.
+        "no_trust_region" => s.actor.episode_search.trust_region_rad = 0.0,
         // A named option beyond the paper: learning episodes on changed robots and worlds.
         "randomised" => s.learning.randomised.enabled = true,
         other => bail!(

@@ -2,12 +2,26 @@
 //! 4.1): one lookup, and one lookup plus the eq. (1) reinforcement update. Target: under
 //! a microsecond each.
 
-use biped_learn::{Cmac, CmacConfig};
+use biped_learn::{Cmac, CmacConfig, InputSpec};
 use criterion::{criterion_group, criterion_main, Criterion};
 use std::hint::black_box;
 
+/// The CPG's shape in `scenarios/paper.json` (`cpg.size`): phase, period (s) and step length
+/// (m), resolution 10 each, 4 layers, 6 joints.
+fn cpg_config() -> CmacConfig {
+    CmacConfig::new(
+        vec![
+            InputSpec::periodic("phase", 0.0, 1.0, 10),
+            InputSpec::clipped("period_s", 0.0, 2.0, 10),
+            InputSpec::clipped("step_length_m", -0.1, 0.3, 10),
+        ],
+        6,
+        4,
+    )
+}
+
 fn trained_cpg() -> Cmac {
-    let mut cmac = Cmac::new(CmacConfig::cpg()).unwrap();
+    let mut cmac = Cmac::new(cpg_config()).unwrap();
     let weights: Vec<f64> = (0..cmac.num_weights())
         .map(|i| (i as f64 * 0.37).sin())
         .collect();

@@ -59,7 +59,6 @@
 
 use crate::error::{check_finite, check_finite_scalar, check_len, LearnError};
 use serde::{Deserialize, Serialize};
-use std::f64::consts::PI;
 
 /// Per-layer shifts for a periodic input of `resolution` cells and `layers` layers that
 /// spread the layers' short boxes (when `layers` does not divide `resolution`) evenly round
@@ -202,74 +201,6 @@ impl CmacConfig {
     pub fn with_memory(mut self, memory: Memory) -> Self {
         self.memory = memory;
         self
-    }
-
-    /// The CPG actor CMAC of sections 3.1 and 4.1: inputs time, walking period and step
-    /// length, resolution 10 each, 4 layers, 6 joint-angle outputs.
-    ///
-    /// Interpretation: the time input is periodic with the walking period `T`, which is
-    /// itself an input, so the CMAC reads the *phase* `t / T` on `[0, 1)` (periodic with
-    /// period 1); the caller passes `(t mod T) / T`. Period range 0–2 s and step length
-    /// −0.1–0.3 m are the pre-training ranges of section 4.1.
-    pub fn cpg() -> Self {
-        CmacConfig::new(
-            vec![
-                InputSpec::periodic("phase", 0.0, 1.0, 10),
-                InputSpec::clipped("period_s", 0.0, 2.0, 10),
-                InputSpec::clipped("step_length_m", -0.1, 0.3, 10),
-            ],
-            6,
-            4,
-        )
-    }
-
-    /// The posture CMAC of sections 3.2 and 4.1: inputs posture p(t), p(t−1), p(t−2) in
-    /// radians, resolutions 20, 20 and 5, truncated at ±π/5, 4 layers. The actor has 3
-    /// outputs (supporting ankle and both hips); the posture critic uses the same inputs
-    /// with 1 output, hence the `outputs` argument.
-    pub fn posture(outputs: usize) -> Self {
-        let limit_rad = PI / 5.0;
-        CmacConfig::new(
-            vec![
-                InputSpec::clipped("posture_rad", -limit_rad, limit_rad, 20),
-                InputSpec::clipped("posture_prev_rad", -limit_rad, limit_rad, 20),
-                InputSpec::clipped("posture_prev2_rad", -limit_rad, limit_rad, 5),
-            ],
-            outputs,
-            4,
-        )
-    }
-
-    /// The body height CMAC of section 3.2: inputs step length (−0.1–0.3 m) and body
-    /// height (`[min_height_m, max_height_m]`); 1 output for the actor (supporting knee)
-    /// and for the critic. The paper gives no resolution or layer count for it; we use
-    /// resolution 10 and 4 layers like the CPG.
-    pub fn body_height(min_height_m: f64, max_height_m: f64, outputs: usize) -> Self {
-        CmacConfig::new(
-            vec![
-                InputSpec::clipped("step_length_m", -0.1, 0.3, 10),
-                InputSpec::clipped("body_height_m", min_height_m, max_height_m, 10),
-            ],
-            outputs,
-            4,
-        )
-    }
-
-    /// The bang-bang posture controller of section 4.3: same inputs and 3 outputs as the
-    /// posture CMAC, one layer, low resolution. The paper gives no number; we use 4 cells
-    /// on ±π/5 so that the two outer cells are exactly the zones beyond ±π/10 where the
-    /// bang-bang action is active.
-    pub fn bang_bang() -> Self {
-        let limit_rad = PI / 5.0;
-        CmacConfig::new(
-            vec![
-                InputSpec::clipped("posture_rad", -limit_rad, limit_rad, 4),
-                InputSpec::clipped("posture_prev_rad", -limit_rad, limit_rad, 4),
-                InputSpec::clipped("posture_prev2_rad", -limit_rad, limit_rad, 4),
-            ],
-            3,
-            1,
-        )
     }
 
     /// The three-layer, one-input CMAC of Figure 27: input `x` on `[0, 12]` read as 12
@@ -991,6 +922,83 @@ impl Cmac {
     }
 }
 
+/// CMAC shapes like the robot's, for this crate's own tests. The robot's CMACs are built by
+/// `biped-control` from the scenario's sizes (`cpg.size`, `posture.size`, `height.size`):
+/// that is the one place their shapes live, so this crate stays free of robot presets.
+#[cfg(test)]
+pub(crate) mod test_shapes {
+    use super::{CmacConfig, InputSpec};
+    use std::f64::consts::PI;
+
+    /// The CPG actor CMAC of sections 3.1 and 4.1: inputs time, walking period and step
+    /// length, resolution 10 each, 4 layers, 6 joint-angle outputs.
+    ///
+    /// Interpretation: the time input is periodic with the walking period `T`, which is
+    /// itself an input, so the CMAC reads the *phase* `t / T` on `[0, 1)` (periodic with
+    /// period 1); the caller passes `(t mod T) / T`. Period range 0–2 s and step length
+    /// −0.1–0.3 m are the pre-training ranges of section 4.1.
+    pub(crate) fn cpg() -> CmacConfig {
+        CmacConfig::new(
+            vec![
+                InputSpec::periodic("phase", 0.0, 1.0, 10),
+                InputSpec::clipped("period_s", 0.0, 2.0, 10),
+                InputSpec::clipped("step_length_m", -0.1, 0.3, 10),
+            ],
+            6,
+            4,
+        )
+    }
+
+    /// The posture CMAC of sections 3.2 and 4.1: inputs posture p(t), p(t−1), p(t−2) in
+    /// radians, resolutions 20, 20 and 5, truncated at ±π/5, 4 layers. The actor has 3
+    /// outputs (supporting ankle and both hips); the posture critic uses the same inputs
+    /// with 1 output, hence the `outputs` argument.
+    pub(crate) fn posture(outputs: usize) -> CmacConfig {
+        let limit_rad = PI / 5.0;
+        CmacConfig::new(
+            vec![
+                InputSpec::clipped("posture_rad", -limit_rad, limit_rad, 20),
+                InputSpec::clipped("posture_prev_rad", -limit_rad, limit_rad, 20),
+                InputSpec::clipped("posture_prev2_rad", -limit_rad, limit_rad, 5),
+            ],
+            outputs,
+            4,
+        )
+    }
+
+    /// The body height CMAC of section 3.2: inputs step length (−0.1–0.3 m) and body
+    /// height (`[min_height_m, max_height_m]`); 1 output for the actor (supporting knee)
+    /// and for the critic. The paper gives no resolution or layer count for it; we use
+    /// resolution 10 and 4 layers like the CPG.
+    pub(crate) fn body_height(min_height_m: f64, max_height_m: f64, outputs: usize) -> CmacConfig {
+        CmacConfig::new(
+            vec![
+                InputSpec::clipped("step_length_m", -0.1, 0.3, 10),
+                InputSpec::clipped("body_height_m", min_height_m, max_height_m, 10),
+            ],
+            outputs,
+            4,
+        )
+    }
+
+    /// The bang-bang posture controller of section 4.3: same inputs and 3 outputs as the
+    /// posture CMAC, one layer, low resolution. The paper gives no number; we use 4 cells
+    /// on ±π/5 so that the two outer cells are exactly the zones beyond ±π/10 where the
+    /// bang-bang action is active.
+    pub(crate) fn bang_bang() -> CmacConfig {
+        let limit_rad = PI / 5.0;
+        CmacConfig::new(
+            vec![
+                InputSpec::clipped("posture_rad", -limit_rad, limit_rad, 4),
+                InputSpec::clipped("posture_prev_rad", -limit_rad, limit_rad, 4),
+                InputSpec::clipped("posture_prev2_rad", -limit_rad, limit_rad, 4),
+            ],
+            3,
+            1,
+        )
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -1154,7 +1162,7 @@ mod tests {
     fn periodic_with_resolution_not_multiple_of_layers() {
         // The CPG case: 10 cells, 4 layers. Every cell still reads a valid box and
         // outputs repeat with the period.
-        let cmac = Cmac::new(CmacConfig::cpg()).unwrap();
+        let cmac = Cmac::new(test_shapes::cpg()).unwrap();
         assert_eq!(cmac.boxes_per_input(), &[3, 4, 4]);
         assert_eq!(cmac.memory_stats(), (4 * 3 * 4 * 4, 0));
         assert_eq!(cmac.config().memory, Memory::Dense);
@@ -1162,9 +1170,9 @@ mod tests {
 
     #[test]
     fn paper_configurations_build() {
-        let cpg = Cmac::new(CmacConfig::cpg()).unwrap();
+        let cpg = Cmac::new(test_shapes::cpg()).unwrap();
         assert_eq!((cpg.inputs(), cpg.outputs(), cpg.layers()), (3, 6, 4));
-        let posture = Cmac::new(CmacConfig::posture(3)).unwrap();
+        let posture = Cmac::new(test_shapes::posture(3)).unwrap();
         assert_eq!(
             (posture.inputs(), posture.outputs(), posture.layers()),
             (3, 3, 4)
@@ -1177,9 +1185,9 @@ mod tests {
             .unwrap();
         posture.output(&[1.0, 0.0, 0.0], &mut out).unwrap();
         assert!((out[0] - 1.0).abs() < 1e-12 && (out[2] - 3.0).abs() < 1e-12);
-        let height = Cmac::new(CmacConfig::body_height(0.6, 0.9, 1)).unwrap();
+        let height = Cmac::new(test_shapes::body_height(0.6, 0.9, 1)).unwrap();
         assert_eq!(height.inputs(), 2);
-        let bang = Cmac::new(CmacConfig::bang_bang()).unwrap();
+        let bang = Cmac::new(test_shapes::bang_bang()).unwrap();
         assert_eq!((bang.layers(), bang.table_cells()), (1, 64));
         // The bang-bang zones: beyond ±π/10 lie in the end cells.
         assert_eq!(bang.boxes(&[PI / 10.0 + 1e-9, 0.0, 0.0], 0).unwrap()[0], 3);
@@ -1188,7 +1196,7 @@ mod tests {
 
     #[test]
     fn vector_outputs_are_independent() {
-        let mut cmac = Cmac::new(CmacConfig::cpg()).unwrap();
+        let mut cmac = Cmac::new(test_shapes::cpg()).unwrap();
         let x = [0.3, 1.2, 0.1];
         let target = [1.0, -2.0, 3.0, -4.0, 5.0, -6.0];
         cmac.lms(&x, &target, 1.0).unwrap();
@@ -1214,7 +1222,7 @@ mod tests {
 
     #[test]
     fn fill_weights_sets_constant_output() {
-        let mut cmac = Cmac::new(CmacConfig::posture(1)).unwrap();
+        let mut cmac = Cmac::new(test_shapes::posture(1)).unwrap();
         cmac.fill_weights(-0.25).unwrap();
         let mut out = [0.0];
         cmac.output(&[0.1, -0.2, 0.3], &mut out).unwrap();
@@ -1365,7 +1373,7 @@ mod tests {
 
     #[test]
     fn bad_runtime_arguments_are_errors_and_leave_weights_alone() {
-        let mut cmac = Cmac::new(CmacConfig::cpg()).unwrap();
+        let mut cmac = Cmac::new(test_shapes::cpg()).unwrap();
         cmac.fill_weights(0.5).unwrap();
         let before = cmac.weights().to_vec();
         let x = [0.1, 1.0, 0.0];
@@ -1523,7 +1531,7 @@ mod tests {
     fn serde_round_trip_is_bit_identical() {
         let mut rng = ChaCha8Rng::seed_from_u64(11);
         for memory in [Memory::Dense, Memory::Hashed { cells: 50 }] {
-            let mut cmac = Cmac::new(CmacConfig::cpg().with_memory(memory)).unwrap();
+            let mut cmac = Cmac::new(test_shapes::cpg().with_memory(memory)).unwrap();
             for _ in 0..300 {
                 let x = [
                     rng.random::<f64>(),

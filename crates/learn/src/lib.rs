@@ -11,8 +11,20 @@
 //! ```
 //! use biped_learn::*;
 //!
-//! let mut cpg = Cmac::new(CmacConfig::cpg())?; // phase, period (s), step length (m) -> 6 joints
-//! let mut critic = TdCritic::new(Cmac::new(CmacConfig::posture(1))?, 0.9, 0.5)?;
+//! // phase, period (s), step length (m) -> 6 joints; resolution 10 each, 4 layers
+//! let mut cpg = Cmac::new(CmacConfig::new(
+//!     vec![
+//!         InputSpec::periodic("phase", 0.0, 1.0, 10),
+//!         InputSpec::clipped("period_s", 0.0, 2.0, 10),
+//!         InputSpec::clipped("step_length_m", -0.1, 0.3, 10),
+//!     ],
+//!     6,
+//!     4,
+//! ))?;
+//! // posture p(t), p(t-1), p(t-2) in rad, truncated at +-pi/5 -> 1 critic output
+//! let p = std::f64::consts::PI / 5.0;
+//! let posture = ["p0", "p1", "p2"].map(|name| InputSpec::clipped(name, -p, p, 20)).to_vec();
+//! let mut critic = TdCritic::new(Cmac::new(CmacConfig::new(posture, 1, 4))?, 0.9, 0.5)?;
 //! let mut rule = ExplorationRule::ssr(SsrParams {
 //!     lambda: 0.99, gamma: 0.98, k: 0.5, r_max_init: 0.0, r_min_init: 0.0, sigma_init: 0.1,
 //! })?;

@@ -342,12 +342,12 @@ mod tests {
 
     #[test]
     fn bad_input_is_an_error_and_changes_nothing() {
-        let cmac = Cmac::new(CmacConfig::cpg()).unwrap();
+        let cmac = Cmac::new(crate::cmac::test_shapes::cpg()).unwrap();
         assert!(matches!(
             TdCritic::new(cmac, 0.9, 0.5),
             Err(LearnError::InvalidParameter { ref parameter, .. }) if parameter == "cmac.outputs"
         ));
-        let cmac = Cmac::new(CmacConfig::posture(1)).unwrap();
+        let cmac = Cmac::new(crate::cmac::test_shapes::posture(1)).unwrap();
         for (g, b, name) in [
             (1.1, 0.5, "gamma"),
             (f64::NAN, 0.5, "gamma"),
