@@ -478,9 +478,11 @@ pub struct EpisodeSearchSettings {
     /// posture and height with energy.
     #[serde(default)]
     pub cost_of_transport_weight: f64,
-    /// A named option beyond the paper (0, no bound, by default): once the controller has
-    /// been confirmed, the search's own updates may move each CPG weight (and so each joint
-    /// target) at most this far from where that confirmation left it, in rad. The guardians'
+    /// A named option beyond the paper (0, no bound, when absent; the shipped scenarios set
+    /// 0.01, chosen on seeds 1-9): once the controller has
+    /// been confirmed, the search's own updates may move each CPG weight at most this far
+    /// from where that confirmation left it, in rad (a joint target, the sum of one weight
+    /// per layer, at most the layer count times this). The guardians'
     /// corrections copied into the CPG are not bounded. See `crate::search`.
     #[serde(default)]
     pub trust_region_rad: f64,

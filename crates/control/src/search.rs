@@ -28,7 +28,9 @@
 //!
 //! Frozen evaluations (the confirmation walks) use the weights without perturbation.
 //!
-//! A trust region (`actor.episode_search.trust_region_rad`, a named option, off by default):
+//! A trust region (`actor.episode_search.trust_region_rad`, a named option beyond the paper;
+//! 0.01 rad in the shipped scenarios, chosen on seeds 1-9; 0, the paper's unbounded search,
+//! when the field is absent, and in `biped ablate`'s `no_trust_region`):
 //! once a controller has been confirmed, the search's own updates may move each CPG weight at
 //! most that far from where the confirmation left it. Why: after the first confirmed walk
 //! the pairs still differ mostly by falls the perturbation itself provokes, and
