@@ -329,18 +329,7 @@ fn emulate_and_walk_over_a_pseudo_terminal() {
     let dir = scratch("hw");
     let o = run(&dir, &["pretrain", "--out", "p"]);
     assert!(o.status.success(), "{}", stderr(&o));
-    let mut emulator = biped()
-        .current_dir(&dir)
-        .args(["emulate", "--seed", "2"])
-        .stdout(Stdio::piped())
-        .stderr(Stdio::null())
-        .spawn()
-        .unwrap();
-    let mut line = String::new();
-    BufReader::new(emulator.stdout.take().unwrap())
-        .read_line(&mut line)
-        .unwrap();
-    let port = line.trim().to_string();
+    let (mut emulator, port) = spawn_emulator(&dir, &["--seed", "2"]);
     assert!(
         port.starts_with("/dev/"),
         "the first line is the port: {port}"

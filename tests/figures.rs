@@ -2,8 +2,6 @@
 //! into one directory with an index.md; `--only` picks some and runs only what they need;
 //! the same seed gives the same CSV bytes; bad figure numbers are refused.
 
-// Helpers shared by the CLI tests; this file uses only some of them.
-#[allow(dead_code)]
 mod util;
 
 use std::io::{BufRead, BufReader};
@@ -161,18 +159,7 @@ fn figure_14_is_the_run_of_learn_hw_against_emulate() {
         .concat(),
     );
     assert_finished(&o);
-    let mut emulator = biped()
-        .current_dir(&dir)
-        .args(["emulate", "--seed", "3"])
-        .stdout(Stdio::piped())
-        .stderr(Stdio::null())
-        .spawn()
-        .unwrap();
-    let mut line = String::new();
-    BufReader::new(emulator.stdout.take().unwrap())
-        .read_line(&mut line)
-        .unwrap();
-    let port = line.trim().to_string();
+    let (mut emulator, port) = spawn_emulator(&dir, &["--seed", "3"]);
     let o = run(
         &dir,
         &[

@@ -50,54 +50,6 @@ fn temporaries(dir: &Path) -> Vec<String> {
         .collect()
 }
 
-fn signal(child: &Child, name: &str) {
-    let ok = Command::new("kill")
-        .args([format!("-{name}"), child.id().to_string()])
-        .status()
-        .unwrap()
-        .success();
-    assert!(ok, "kill -{name}");
-}
-
-/// Wait for `child` to exit, at most `limit`; its exit code.
-fn exit_within(child: &mut Child, limit: Duration, what: &str) -> Option<i32> {
-    let started = Instant::now();
-    loop {
-        if let Some(status) = child.try_wait().unwrap() {
-            return status.code();
-        }
-        if started.elapsed() > limit {
-            let _ = child.kill();
-            let _ = child.wait();
-            panic!("{what}: still running {limit:?} after the signal");
-        }
-        std::thread::sleep(Duration::from_millis(20));
-    }
-}
-
-/// Start `args` in `dir`, let it run `after`, send `sig`, and expect exit 130 within 10 s.
-fn interrupt(dir: &Path, args: &[&str], after: Duration, sig: &str) -> String {
-    let mut child = biped()
-        .current_dir(dir)
-        .arg("--quiet")
-        .args(args)
-        .stdout(Stdio::null())
-        .stderr(Stdio::piped())
-        .spawn()
-        .unwrap();
-    std::thread::sleep(after);
-    assert!(
-        child.try_wait().unwrap().is_none(),
-        "{args:?} ended before the signal"
-    );
-    signal(&child, sig);
-    let code = exit_within(&mut child, Duration::from_secs(10), &format!("{args:?}"));
-    let mut err = String::new();
-    std::io::Read::read_to_string(&mut child.stderr.take().unwrap(), &mut err).unwrap();
-    assert_eq!(code, Some(130), "{args:?} after SIG{sig}: {err}");
-    err
-}
-
 #[test]
 fn sigint_and_sigterm_stop_every_command_at_once_with_its_outputs_saved() {
     let dir = scratch("signals");
@@ -212,17 +164,7 @@ fn sigint_and_sigterm_stop_every_command_at_once_with_its_outputs_saved() {
     }
 
     // The emulator ends on a signal too.
-    let mut emulator = biped()
-        .current_dir(&dir)
-        .args(["emulate"])
-        .stdout(Stdio::piped())
-        .stderr(Stdio::null())
-        .spawn()
-        .unwrap();
-    let mut line = String::new();
-    BufReader::new(emulator.stdout.take().unwrap())
-        .read_line(&mut line)
-        .unwrap();
+    let (mut emulator, _port) = spawn_emulator(&dir, &[]);
     signal(&emulator, "TERM");
     assert_eq!(
         exit_within(&mut emulator, Duration::from_secs(10), "emulate"),

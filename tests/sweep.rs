@@ -289,43 +289,6 @@ fn merged_shards_write_the_unsharded_table_and_bad_sets_are_refused() {
     );
 }
 
-/// Start `args`, send SIGINT after `after`, expect exit 130 within 10 s; its stderr.
-fn interrupt(dir: &Path, args: &[&str], after: Duration) -> String {
-    let mut child = biped()
-        .current_dir(dir)
-        .arg("--quiet")
-        .args(args)
-        .stdout(Stdio::null())
-        .stderr(Stdio::piped())
-        .spawn()
-        .unwrap();
-    std::thread::sleep(after);
-    assert!(
-        child.try_wait().unwrap().is_none(),
-        "{args:?} ended before the signal"
-    );
-    let sent = Command::new("kill")
-        .args(["-INT", &child.id().to_string()])
-        .status()
-        .unwrap();
-    assert!(sent.success());
-    let started = Instant::now();
-    let status = loop {
-        if let Some(status) = child.try_wait().unwrap() {
-            break status;
-        }
-        if started.elapsed() > Duration::from_secs(10) {
-            let _ = child.kill();
-            panic!("{args:?}: still running 10 s after SIGINT");
-        }
-        std::thread::sleep(Duration::from_millis(20));
-    };
-    let mut err = String::new();
-    std::io::Read::read_to_string(&mut child.stderr.take().unwrap(), &mut err).unwrap();
-    assert_eq!(status.code(), Some(130), "{args:?}: {err}");
-    err
-}
-
 #[test]
 fn an_interrupted_sweep_keeps_its_finished_runs_and_its_shard_is_rerun_alone() {
     let dir = scratch("sweep-interrupted");
@@ -345,6 +308,7 @@ fn an_interrupted_sweep_keeps_its_finished_runs_and_its_shard_is_rerun_alone() {
         &dir,
         &args(&sweep, &["--jobs", "2", "--out", "whole"]),
         Duration::from_millis(1500),
+        "INT",
     );
     assert!(err.contains("0 of 3 runs finished"), "{err}");
     // A shard interrupted is recorded as unfinished, and merge refuses it naming its runs.
@@ -353,6 +317,7 @@ fn an_interrupted_sweep_keeps_its_finished_runs_and_its_shard_is_rerun_alone() {
         &dir,
         &args(&sweep, &["--jobs", "1", "--shard", "1/1", "--out", "s1"]),
         Duration::from_millis(1500),
+        "INT",
     );
     let partial = json(&shard.join("shard.json"));
     assert_eq!(partial["complete"], false, "{partial}");

@@ -1,7 +1,12 @@
 //! Helpers for the CLI tests: run the `biped` binary built by cargo in a fresh directory.
 
+// Each test file uses only some of these helpers.
+#![allow(dead_code)]
+
+use std::io::{BufRead, BufReader};
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
+use std::process::{Child, Command, Output, Stdio};
+use std::time::{Duration, Instant};
 
 /// The `biped` binary under test.
 pub fn biped() -> Command {
@@ -73,4 +78,71 @@ pub fn files(dir: &Path) -> Vec<String> {
         .unwrap_or_default();
     names.sort();
     names
+}
+
+/// Send the signal `name` (`INT`, `TERM`, ...) to `child`.
+pub fn signal(child: &Child, name: &str) {
+    let ok = Command::new("kill")
+        .args([format!("-{name}"), child.id().to_string()])
+        .status()
+        .unwrap()
+        .success();
+    assert!(ok, "kill -{name}");
+}
+
+/// Wait for `child` to exit, at most `limit`; its exit code.
+pub fn exit_within(child: &mut Child, limit: Duration, what: &str) -> Option<i32> {
+    let started = Instant::now();
+    loop {
+        if let Some(status) = child.try_wait().unwrap() {
+            return status.code();
+        }
+        if started.elapsed() > limit {
+            let _ = child.kill();
+            let _ = child.wait();
+            panic!("{what}: still running {limit:?} after the signal");
+        }
+        std::thread::sleep(Duration::from_millis(20));
+    }
+}
+
+/// Start `args` in `dir`, let it run `after`, send `sig`, and expect exit 130 within 10 s;
+/// its stderr.
+pub fn interrupt(dir: &Path, args: &[&str], after: Duration, sig: &str) -> String {
+    let mut child = biped()
+        .current_dir(dir)
+        .arg("--quiet")
+        .args(args)
+        .stdout(Stdio::null())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    std::thread::sleep(after);
+    assert!(
+        child.try_wait().unwrap().is_none(),
+        "{args:?} ended before the signal"
+    );
+    signal(&child, sig);
+    let code = exit_within(&mut child, Duration::from_secs(10), &format!("{args:?}"));
+    let mut err = String::new();
+    std::io::Read::read_to_string(&mut child.stderr.take().unwrap(), &mut err).unwrap();
+    assert_eq!(code, Some(130), "{args:?} after SIG{sig}: {err}");
+    err
+}
+
+/// Start `biped emulate` with `args` in `dir`; the child and the port it printed first.
+pub fn spawn_emulator(dir: &Path, args: &[&str]) -> (Child, String) {
+    let mut emulator = biped()
+        .current_dir(dir)
+        .arg("emulate")
+        .args(args)
+        .stdout(Stdio::piped())
+        .stderr(Stdio::null())
+        .spawn()
+        .unwrap();
+    let mut line = String::new();
+    BufReader::new(emulator.stdout.take().unwrap())
+        .read_line(&mut line)
+        .unwrap();
+    (emulator, line.trim().to_string())
 }
