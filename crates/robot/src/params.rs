@@ -262,6 +262,19 @@ impl RobotParams {
         if self.model.trim().is_empty() {
             return Err(check.error("model", "is empty: name the robot design"));
         }
+        self.validate_links(check)?;
+        self.validate_cart(check)?;
+        self.validate_standing_reach(check)?;
+        for kind in JointKind::ALL {
+            self.validate_joint(&check.at(kind.name()), kind)?;
+        }
+        self.validate_timing(check)?;
+        self.validate_failure(check)?;
+        check.why(self, &self.why)
+    }
+
+    /// Check the torso, thigh, shank, foot and arm sections, in that order.
+    fn validate_links(&self, check: &Check) -> Result<(), ScenarioError> {
         let c = check.at("torso");
         c.positive("length_m", self.torso.length_m, 3.0, "m")?;
         c.positive("mass_kg", self.torso.mass_kg, 500.0, "kg")?;
@@ -299,6 +312,11 @@ impl RobotParams {
             1.5,
             "rad (hand in front of the shoulder)",
         )?;
+        Ok(())
+    }
+
+    /// Check the cart section, ending with the handle being above the wheels.
+    fn validate_cart(&self, check: &Check) -> Result<(), ScenarioError> {
         let c = check.at("cart");
         c.positive("handle_height_m", self.cart.handle_height_m, 3.0, "m")?;
         c.positive("frame_mass_kg", self.cart.frame_mass_kg, 500.0, "kg")?;
@@ -326,6 +344,11 @@ impl RobotParams {
                 "must be above the wheels (more than twice wheel_radius_m)",
             ));
         }
+        Ok(())
+    }
+
+    /// Check that the arm at its standing angle reaches from the shoulder to the handle.
+    fn validate_standing_reach(&self, check: &Check) -> Result<(), ScenarioError> {
         // The standing pose must be reachable: the arm must span from the shoulder down to the
         // handle, and the handle must be below the shoulder.
         let drop_m = self.standing_shoulder_height_m() - self.cart.handle_height_m;
@@ -344,9 +367,11 @@ impl RobotParams {
                 ),
             ));
         }
-        for kind in JointKind::ALL {
-            self.validate_joint(&check.at(kind.name()), kind)?;
-        }
+        Ok(())
+    }
+
+    /// Check the encoder resolution and the PID and control periods.
+    fn validate_timing(&self, check: &Check) -> Result<(), ScenarioError> {
         check.count(
             "encoder_counts_per_rev",
             self.encoder_counts_per_rev as u64,
@@ -362,6 +387,11 @@ impl RobotParams {
                 "must be at least pid_period_s (the PID loops run faster than learning)",
             ));
         }
+        Ok(())
+    }
+
+    /// Check the failure section (posture and body-height limits).
+    fn validate_failure(&self, check: &Check) -> Result<(), ScenarioError> {
         let c = check.at("failure");
         c.positive(
             "max_abs_posture_rad",
@@ -375,9 +405,10 @@ impl RobotParams {
             self.standing_hip_height_m(),
             "m (below the standing hip height)",
         )?;
-        check.why(self, &self.why)
+        Ok(())
     }
 
+    /// Check one joint: its limits, then its motor, amplifier and PID sections.
     fn validate_joint(&self, c: &Check, kind: JointKind) -> Result<(), ScenarioError> {
         let j = self.joint(kind);
         c.within("lower_limit_rad", j.lower_limit_rad, -3.0, 0.0, "rad")?;
@@ -388,78 +419,90 @@ impl RobotParams {
         if j.lower_limit_rad >= j.upper_limit_rad {
             return Err(c.error("lower_limit_rad", "must be below upper_limit_rad"));
         }
-        let m = c.at("motor");
-        m.within("gear_ratio", j.motor.gear_ratio, 1.0, 1000.0, "")?;
-        m.positive(
-            "torque_constant_nm_per_a",
-            j.motor.torque_constant_nm_per_a,
-            10.0,
-            "N m/A",
-        )?;
-        m.positive("resistance_ohm", j.motor.resistance_ohm, 1000.0, "ohm")?;
-        m.positive("supply_voltage_v", j.motor.supply_voltage_v, 1000.0, "V")?;
-        m.within(
-            "viscous_friction_nm_s_per_rad",
-            j.motor.viscous_friction_nm_s_per_rad,
-            0.0,
-            100.0,
-            "N m s/rad",
-        )?;
-        m.within(
-            "coulomb_friction_nm",
-            j.motor.coulomb_friction_nm,
-            0.0,
-            100.0,
-            "N m",
-        )?;
-        m.within(
-            "rotor_inertia_kg_m2",
-            j.motor.rotor_inertia_kg_m2,
-            0.0,
-            0.1,
-            "kg m^2",
-        )?;
-        m.positive("nominal_current_a", j.motor.nominal_current_a, 1000.0, "A")?;
-        m.positive(
-            "winding_thermal_time_constant_s",
-            j.motor.winding_thermal_time_constant_s,
-            1.0e4,
-            "s",
-        )?;
-        let a = c.at("amplifier");
-        a.positive(
-            "continuous_current_a",
-            j.amplifier.continuous_current_a,
-            j.motor.nominal_current_a,
-            "A (at most the motor's nominal_current_a: the winding's continuous limit)",
-        )?;
-        a.within(
-            "peak_current_a",
-            j.amplifier.peak_current_a,
-            j.amplifier.continuous_current_a,
-            1000.0,
-            "A (from continuous_current_a up)",
-        )?;
-        let p = c.at("pid");
-        p.within("kp_v_per_rad", j.pid.kp_v_per_rad, 0.0, 1e5, "V/rad")?;
-        p.within(
-            "ki_v_per_rad_s",
-            j.pid.ki_v_per_rad_s,
-            0.0,
-            1e6,
-            "V/(rad s)",
-        )?;
-        p.within("kd_v_s_per_rad", j.pid.kd_v_s_per_rad, 0.0, 1e4, "V s/rad")?;
-        p.within("integral_limit_v", j.pid.integral_limit_v, 0.0, 1000.0, "V")?;
-        p.within(
-            "derivative_filter_s",
-            j.pid.derivative_filter_s,
-            0.0,
-            1.0,
-            "s",
-        )?;
-        Ok(())
+        validate_motor(&c.at("motor"), &j.motor)?;
+        validate_amplifier(&c.at("amplifier"), &j.amplifier, &j.motor)?;
+        validate_pid(&c.at("pid"), &j.pid)
     }
+}
+
+/// Check a joint's motor section; `m` is that section.
+fn validate_motor(m: &Check, motor: &MotorParams) -> Result<(), ScenarioError> {
+    m.within("gear_ratio", motor.gear_ratio, 1.0, 1000.0, "")?;
+    m.positive(
+        "torque_constant_nm_per_a",
+        motor.torque_constant_nm_per_a,
+        10.0,
+        "N m/A",
+    )?;
+    m.positive("resistance_ohm", motor.resistance_ohm, 1000.0, "ohm")?;
+    m.positive("supply_voltage_v", motor.supply_voltage_v, 1000.0, "V")?;
+    m.within(
+        "viscous_friction_nm_s_per_rad",
+        motor.viscous_friction_nm_s_per_rad,
+        0.0,
+        100.0,
+        "N m s/rad",
+    )?;
+    m.within(
+        "coulomb_friction_nm",
+        motor.coulomb_friction_nm,
+        0.0,
+        100.0,
+        "N m",
+    )?;
+    m.within(
+        "rotor_inertia_kg_m2",
+        motor.rotor_inertia_kg_m2,
+        0.0,
+        0.1,
+        "kg m^2",
+    )?;
+    m.positive("nominal_current_a", motor.nominal_current_a, 1000.0, "A")?;
+    m.positive(
+        "winding_thermal_time_constant_s",
+        motor.winding_thermal_time_constant_s,
+        1.0e4,
+        "s",
+    )?;
+    Ok(())
+}
+
+/// Check a joint's amplifier section (`a`) against its motor's nominal current.
+fn validate_amplifier(
+    a: &Check,
+    amplifier: &AmplifierParams,
+    motor: &MotorParams,
+) -> Result<(), ScenarioError> {
+    a.positive(
+        "continuous_current_a",
+        amplifier.continuous_current_a,
+        motor.nominal_current_a,
+        "A (at most the motor's nominal_current_a: the winding's continuous limit)",
+    )?;
+    a.within(
+        "peak_current_a",
+        amplifier.peak_current_a,
+        amplifier.continuous_current_a,
+        1000.0,
+        "A (from continuous_current_a up)",
+    )?;
+    Ok(())
+}
+
+/// Check a joint's PID section; `p` is that section.
+fn validate_pid(p: &Check, pid: &PidGains) -> Result<(), ScenarioError> {
+    p.within("kp_v_per_rad", pid.kp_v_per_rad, 0.0, 1e5, "V/rad")?;
+    p.within("ki_v_per_rad_s", pid.ki_v_per_rad_s, 0.0, 1e6, "V/(rad s)")?;
+    p.within("kd_v_s_per_rad", pid.kd_v_s_per_rad, 0.0, 1e4, "V s/rad")?;
+    p.within("integral_limit_v", pid.integral_limit_v, 0.0, 1000.0, "V")?;
+    p.within(
+        "derivative_filter_s",
+        pid.derivative_filter_s,
+        0.0,
+        1.0,
+        "s",
+    )?;
+    Ok(())
 }
 
 #[cfg(test)]

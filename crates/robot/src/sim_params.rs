@@ -188,6 +188,29 @@ impl SimParams {
         control_period_s: f64,
         pid_period_s: f64,
     ) -> Result<(), ScenarioError> {
+        self.validate_physics_dt(check, control_period_s, pid_period_s)?;
+        self.validate_solver_and_contacts(check)?;
+        let c = check.at("imperfections");
+        let i = &self.imperfections;
+        validate_imperfection_ranges(&c, i)?;
+        self.world.validate(&check.at("world"))?;
+        if i.handle_stiffness_n_per_m > 0.0 && i.handle_stiffness_n_per_m < 100.0 {
+            return Err(c.error(
+                "handle_stiffness_n_per_m",
+                "is below 100 N/m: the cart would fold; use 0 for rigid bars",
+            ));
+        }
+        check.why(self, &self.why)
+    }
+
+    /// Check the physics step's range, that it is no longer than `pid_period_s`, and that
+    /// both periods (s) are whole numbers of it.
+    fn validate_physics_dt(
+        &self,
+        check: &Check,
+        control_period_s: f64,
+        pid_period_s: f64,
+    ) -> Result<(), ScenarioError> {
         // Bounded below so a typo cannot make a run take forever (1e-9 s would be ten million
         // steps per simulated millisecond), above so contacts and the stiff joint loops stay
         // stable (results/BENCHMARKS.md measures the step against a 0.25 ms reference).
@@ -216,6 +239,11 @@ impl SimParams {
                 ));
             }
         }
+        Ok(())
+    }
+
+    /// Check the solver iterations, gravity, friction, contact softness and start jitter.
+    fn validate_solver_and_contacts(&self, check: &Check) -> Result<(), ScenarioError> {
         check.count("solver_iterations", self.solver_iterations as u64, 1, 100)?;
         check.positive("gravity_m_s2", self.gravity_m_s2, 100.0, "m/s^2")?;
         check.positive("foot_friction", self.foot_friction, 10.0, "")?;
@@ -241,39 +269,36 @@ impl SimParams {
             0.3,
             "rad",
         )?;
-        let c = check.at("imperfections");
-        let i = &self.imperfections;
-        c.within(
-            "encoder_noise_counts",
-            i.encoder_noise_counts,
-            0.0,
-            100.0,
-            "counts",
-        )?;
-        c.within("command_latency_s", i.command_latency_s, 0.0, 0.5, "s")?;
-        c.within("backlash_rad", i.backlash_rad, 0.0, 0.2, "rad")?;
-        c.within(
-            "left_leg_length_scale",
-            i.left_leg_length_scale,
-            0.8,
-            1.2,
-            "",
-        )?;
-        c.within("left_leg_mass_scale", i.left_leg_mass_scale, 0.5, 2.0, "")?;
-        c.within(
-            "handle_stiffness_n_per_m",
-            i.handle_stiffness_n_per_m,
-            0.0,
-            1e7,
-            "N/m",
-        )?;
-        self.world.validate(&check.at("world"))?;
-        if i.handle_stiffness_n_per_m > 0.0 && i.handle_stiffness_n_per_m < 100.0 {
-            return Err(c.error(
-                "handle_stiffness_n_per_m",
-                "is below 100 N/m: the cart would fold; use 0 for rigid bars",
-            ));
-        }
-        check.why(self, &self.why)
+        Ok(())
     }
+}
+
+/// Check each imperfection's range; `c` is the imperfections section. The handle stiffness's
+/// lower bound for non-rigid bars is checked by the caller, after the world section.
+fn validate_imperfection_ranges(c: &Check, i: &Imperfections) -> Result<(), ScenarioError> {
+    c.within(
+        "encoder_noise_counts",
+        i.encoder_noise_counts,
+        0.0,
+        100.0,
+        "counts",
+    )?;
+    c.within("command_latency_s", i.command_latency_s, 0.0, 0.5, "s")?;
+    c.within("backlash_rad", i.backlash_rad, 0.0, 0.2, "rad")?;
+    c.within(
+        "left_leg_length_scale",
+        i.left_leg_length_scale,
+        0.8,
+        1.2,
+        "",
+    )?;
+    c.within("left_leg_mass_scale", i.left_leg_mass_scale, 0.5, 2.0, "")?;
+    c.within(
+        "handle_stiffness_n_per_m",
+        i.handle_stiffness_n_per_m,
+        0.0,
+        1e7,
+        "N/m",
+    )?;
+    Ok(())
 }
