@@ -6,6 +6,7 @@
 use crate::font::{self, FontChoice, FontWarning};
 use crate::raster::{draw_rgb, png_bytes, Area};
 use crate::{atomic_write, ReportError, Table};
+use plotters::coord::types::RangedCoordf64;
 use plotters::prelude::*;
 use std::path::Path;
 
@@ -162,6 +163,12 @@ pub fn plot_table(
 
 type DrawResult = Result<(), Box<dyn std::error::Error>>;
 
+/// One panel's chart: x and y in the table's units.
+type Chart<'a, 'b> =
+    ChartContext<'a, BitMapBackend<'b>, Cartesian2d<RangedCoordf64, RangedCoordf64>>;
+
+/// Draw the whole figure: the white background, the title (when there is a font) and each
+/// panel in turn, stacked over the shared x range.
 fn draw_plot(
     root: &Area,
     table: &Table,
@@ -184,96 +191,152 @@ fn draw_plot(
         .enumerate()
     {
         let last = k + 1 == spec.panels.len();
-        let ys = cols
-            .iter()
-            .flat_map(|&c| table.rows.iter().map(move |r| r[c]))
-            .chain(panel.reference_lines.iter().map(|l| l.y));
-        let y_range = padded_range(ys);
+        draw_panel(area, table, spec, panel, cols, x_range, last, family)?;
+    }
+    Ok(())
+}
 
-        let mut builder = ChartBuilder::on(area);
-        builder.margin(12);
-        // Without text there is nothing to put in the label areas, but a few pixels keep the
-        // axis lines visible.
-        if family.is_some() {
-            builder
-                .x_label_area_size(if last { 45 } else { 28 })
-                .y_label_area_size(75);
-        } else {
-            builder.x_label_area_size(4).y_label_area_size(4);
-        }
-        let mut chart = builder.build_cartesian_2d(x_range.0..x_range.1, y_range.0..y_range.1)?;
+/// Draw one panel: its axes and mesh, its columns, its reference lines and its legend. `last`
+/// says it is the bottom panel, the one that carries the x axis description.
+#[allow(clippy::too_many_arguments)]
+fn draw_panel(
+    area: &Area,
+    table: &Table,
+    spec: &PlotSpec,
+    panel: &Panel,
+    cols: &[usize],
+    x_range: (f64, f64),
+    last: bool,
+    family: Option<&str>,
+) -> DrawResult {
+    let ys = cols
+        .iter()
+        .flat_map(|&c| table.rows.iter().map(move |r| r[c]))
+        .chain(panel.reference_lines.iter().map(|l| l.y));
+    let y_range = padded_range(ys);
+    let mut chart = build_panel_chart(area, x_range, y_range, last, family)?;
+    draw_panel_mesh(&mut chart, spec, panel, last, family)?;
+    draw_panel_columns(&mut chart, table, panel, cols)?;
+    draw_reference_lines(&mut chart, panel, x_range)?;
+    if let Some(f) = family {
+        chart
+            .configure_series_labels()
+            .label_font((f, 14))
+            .background_style(WHITE.mix(0.85))
+            .border_style(RGBColor(160, 160, 160))
+            .position(SeriesLabelPosition::UpperRight)
+            .draw()?;
+    }
+    Ok(())
+}
 
-        let mut mesh = chart.configure_mesh();
-        // A few faint lines between labelled ones; plotters' default of ten is a dense mesh.
-        mesh.light_line_style(RGBColor(235, 235, 235))
-            .max_light_lines(2);
-        match family {
-            Some(f) => {
-                mesh.y_desc(panel.y_label.as_str())
-                    .label_style((f, 14))
-                    .axis_desc_style((f, 16));
-                if last {
-                    mesh.x_desc(spec.x_label.as_str());
-                }
+/// The panel's chart over `x_range` by `y_range`, with label areas sized for text when there
+/// is a font.
+fn build_panel_chart<'a, 'b>(
+    area: &'a Area<'b>,
+    x_range: (f64, f64),
+    y_range: (f64, f64),
+    last: bool,
+    family: Option<&str>,
+) -> Result<Chart<'a, 'b>, Box<dyn std::error::Error>> {
+    let mut builder = ChartBuilder::on(area);
+    builder.margin(12);
+    // Without text there is nothing to put in the label areas, but a few pixels keep the
+    // axis lines visible.
+    if family.is_some() {
+        builder
+            .x_label_area_size(if last { 45 } else { 28 })
+            .y_label_area_size(75);
+    } else {
+        builder.x_label_area_size(4).y_label_area_size(4);
+    }
+    Ok(builder.build_cartesian_2d(x_range.0..x_range.1, y_range.0..y_range.1)?)
+}
+
+/// Draw the panel's mesh, with tick labels and axis descriptions when there is a font.
+fn draw_panel_mesh(
+    chart: &mut Chart,
+    spec: &PlotSpec,
+    panel: &Panel,
+    last: bool,
+    family: Option<&str>,
+) -> DrawResult {
+    let mut mesh = chart.configure_mesh();
+    // A few faint lines between labelled ones; plotters' default of ten is a dense mesh.
+    mesh.light_line_style(RGBColor(235, 235, 235))
+        .max_light_lines(2);
+    match family {
+        Some(f) => {
+            mesh.y_desc(panel.y_label.as_str())
+                .label_style((f, 14))
+                .axis_desc_style((f, 16));
+            if last {
+                mesh.x_desc(spec.x_label.as_str());
             }
-            // Tick labels are text; with no font plotters would fail drawing them.
-            None => {
-                mesh.x_labels(0).y_labels(0);
-            }
         }
-        mesh.draw()?;
+        // Tick labels are text; with no font plotters would fail drawing them.
+        None => {
+            mesh.x_labels(0).y_labels(0);
+        }
+    }
+    mesh.draw()?;
+    Ok(())
+}
 
-        for (n, &c) in cols.iter().enumerate() {
-            let colour = COLOURS[n % COLOURS.len()];
-            let runs = finite_runs(table, c);
-            if panel.points.iter().any(|p| *p == table.columns[c]) {
-                let dots = runs
-                    .into_iter()
-                    .flatten()
-                    .map(|p| Circle::new(p, 1, colour.filled()));
-                chart
-                    .draw_series(dots)?
+/// Draw each of the panel's columns against column 0, as dots if the panel lists it among its
+/// points, else as lines broken at non-finite values; each gets a legend entry.
+fn draw_panel_columns(
+    chart: &mut Chart,
+    table: &Table,
+    panel: &Panel,
+    cols: &[usize],
+) -> DrawResult {
+    for (n, &c) in cols.iter().enumerate() {
+        let colour = COLOURS[n % COLOURS.len()];
+        let runs = finite_runs(table, c);
+        if panel.points.iter().any(|p| *p == table.columns[c]) {
+            let dots = runs
+                .into_iter()
+                .flatten()
+                .map(|p| Circle::new(p, 1, colour.filled()));
+            chart
+                .draw_series(dots)?
+                .label(table.columns[c].as_str())
+                .legend(move |(x, y)| Circle::new((x + 10, y), 3, colour.filled()));
+            continue;
+        }
+        // The first run carries the legend entry, even when empty, so that a column with no
+        // finite values still shows up in the legend.
+        for (j, run) in runs.into_iter().enumerate() {
+            let drawn = chart.draw_series(LineSeries::new(run, colour.stroke_width(2)))?;
+            if j == 0 {
+                drawn
                     .label(table.columns[c].as_str())
-                    .legend(move |(x, y)| Circle::new((x + 10, y), 3, colour.filled()));
-                continue;
-            }
-            // The first run carries the legend entry, even when empty, so that a column with no
-            // finite values still shows up in the legend.
-            for (j, run) in runs.into_iter().enumerate() {
-                let drawn = chart.draw_series(LineSeries::new(run, colour.stroke_width(2)))?;
-                if j == 0 {
-                    drawn
-                        .label(table.columns[c].as_str())
-                        .legend(move |(x, y)| {
-                            PathElement::new(vec![(x, y), (x + 20, y)], colour.stroke_width(2))
-                        });
-                }
+                    .legend(move |(x, y)| {
+                        PathElement::new(vec![(x, y), (x + 20, y)], colour.stroke_width(2))
+                    });
             }
         }
-        for line in &panel.reference_lines {
-            if !line.y.is_finite() {
-                continue;
-            }
-            let style = RGBColor(90, 90, 90).stroke_width(1);
-            chart
-                .draw_series(DashedLineSeries::new(
-                    vec![(x_range.0, line.y), (x_range.1, line.y)],
-                    8,
-                    5,
-                    style,
-                ))?
-                .label(line.label.as_str())
-                .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], style));
+    }
+    Ok(())
+}
+
+/// Draw the panel's finite reference lines dashed across `x_range`, each with a legend entry.
+fn draw_reference_lines(chart: &mut Chart, panel: &Panel, x_range: (f64, f64)) -> DrawResult {
+    for line in &panel.reference_lines {
+        if !line.y.is_finite() {
+            continue;
         }
-        if let Some(f) = family {
-            chart
-                .configure_series_labels()
-                .label_font((f, 14))
-                .background_style(WHITE.mix(0.85))
-                .border_style(RGBColor(160, 160, 160))
-                .position(SeriesLabelPosition::UpperRight)
-                .draw()?;
-        }
+        let style = RGBColor(90, 90, 90).stroke_width(1);
+        chart
+            .draw_series(DashedLineSeries::new(
+                vec![(x_range.0, line.y), (x_range.1, line.y)],
+                8,
+                5,
+                style,
+            ))?
+            .label(line.label.as_str())
+            .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], style));
     }
     Ok(())
 }
