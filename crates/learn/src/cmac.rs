@@ -1005,6 +1005,7 @@ mod tests {
     use proptest::prelude::*;
     use rand::{RngExt, SeedableRng};
     use rand_chacha::ChaCha8Rng;
+    use std::f64::consts::PI;
 
     /// The Figure 27 CMAC with a_{0,3} = a_{1,2} = a_{2,2} = 1 and all else 0.
     fn figure27() -> Cmac {
