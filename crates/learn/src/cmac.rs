@@ -460,6 +460,165 @@ fn validate_input(d: usize, spec: &InputSpec) -> Result<Quantiser, LearnError> {
     })
 }
 
+/// The shifts in cells, `shifts[layer][input]`: the configured ones, checked (one row per
+/// layer, one shift per input, each below its limit), or by default layer `i` by `i` cells.
+fn resolve_shifts(
+    configured: &Option<Vec<Vec<usize>>>,
+    layers: usize,
+    quantisers: &[Quantiser],
+) -> Result<Vec<Vec<usize>>, LearnError> {
+    let n_inputs = quantisers.len();
+    Ok(match configured {
+        None => (0..layers).map(|i| vec![i; n_inputs]).collect(),
+        Some(s) => {
+            if s.len() != layers {
+                return Err(LearnError::invalid(
+                    "shifts",
+                    format!("needs one row per layer ({layers}), got {}", s.len()),
+                ));
+            }
+            for (i, row) in s.iter().enumerate() {
+                if row.len() != n_inputs {
+                    return Err(LearnError::invalid(
+                        format!("shifts[{i}]"),
+                        format!("needs one shift per input ({n_inputs}), got {}", row.len()),
+                    ));
+                }
+                // On a line a shift of L cells or more repeats a smaller one; on a circle
+                // (a periodic input) it also moves the seam, so any shift below the
+                // resolution is meaningful there.
+                let limit = |d: usize| {
+                    if quantisers[d].periodic {
+                        quantisers[d].resolution
+                    } else {
+                        layers
+                    }
+                };
+                if let Some(d) = (0..row.len()).find(|&d| row[d] >= limit(d)) {
+                    let what = if quantisers[d].periodic {
+                        "the resolution of this periodic input"
+                    } else {
+                        "the number of layers"
+                    };
+                    return Err(LearnError::invalid(
+                        format!("shifts[{i}][{d}]"),
+                        format!("must be below {what} ({}), got {}", limit(d), row[d]),
+                    ));
+                }
+            }
+            s.clone()
+        }
+    })
+}
+
+/// `offsets[layer * inputs + input]`, in cells, from the shifts: `layers - 1 - shift` on a
+/// clipped input, the same taken round the circle on a periodic one.
+fn layer_offsets(shifts: &[Vec<usize>], layers: usize, quantisers: &[Quantiser]) -> Vec<usize> {
+    let n_inputs = quantisers.len();
+    let mut offsets = vec![0usize; layers * n_inputs];
+    for (i, row) in shifts.iter().enumerate() {
+        for (d, &s) in row.iter().enumerate() {
+            let q = &quantisers[d];
+            offsets[i * n_inputs + d] = if q.periodic {
+                (layers - 1 + q.resolution - s % q.resolution) % q.resolution
+            } else {
+                layers - 1 - s
+            };
+        }
+    }
+    offsets
+}
+
+/// Boxes per input: enough for the largest box index any layer can produce.
+fn count_boxes_per_input(quantisers: &[Quantiser], offsets: &[usize], layers: usize) -> Vec<usize> {
+    let n_inputs = quantisers.len();
+    quantisers
+        .iter()
+        .enumerate()
+        .map(|(d, q)| {
+            if q.periodic {
+                q.resolution.div_ceil(layers)
+            } else {
+                let max_offset = (0..layers)
+                    .map(|i| offsets[i * n_inputs + d])
+                    .max()
+                    .unwrap_or(0);
+                (q.resolution - 1 + max_offset) / layers + 1
+            }
+        })
+        .collect()
+}
+
+/// Each input's stride in a layer's flattened box index, and the number of boxes in one
+/// layer; errors if `layers` times that would not stay below `u64::MAX`.
+fn box_strides(boxes_per_input: &[usize], layers: usize) -> Result<(Vec<u64>, u128), LearnError> {
+    // Flattened box index of layer i: i * boxes_per_layer + Σ box_d * stride_d. It must
+    // fit below u64::MAX (which marks an empty hashed cell).
+    let mut strides = vec![0u64; boxes_per_input.len()];
+    let mut boxes_per_layer: u128 = 1;
+    for (d, &n) in boxes_per_input.iter().enumerate() {
+        strides[d] = boxes_per_layer as u64;
+        boxes_per_layer *= n as u128;
+        if boxes_per_layer * layers as u128 >= u64::MAX as u128 {
+            return Err(LearnError::invalid(
+                "inputs",
+                "too many boxes: layers × Π boxes per input must stay below 2^64",
+            ));
+        }
+    }
+    Ok((strides, boxes_per_layer))
+}
+
+/// [`Memory::Auto`] resolved for a table of `dense_cells` boxes of `outputs` weights: dense
+/// up to [`AUTO_DENSE_MAX_WEIGHTS`] weights, else hashed to that many. Other memories are
+/// returned unchanged.
+fn resolve_auto_memory(memory: Memory, dense_cells: u128, outputs: usize) -> Memory {
+    if memory != Memory::Auto {
+        return memory;
+    }
+    if dense_cells * outputs as u128 <= AUTO_DENSE_MAX_WEIGHTS as u128 {
+        Memory::Dense
+    } else {
+        Memory::Hashed {
+            cells: (AUTO_DENSE_MAX_WEIGHTS / outputs).max(1),
+        }
+    }
+}
+
+/// The table's number of cells, and `Some(cells)` for a hashed table; errors if it would
+/// exceed [`MAX_TABLE_WEIGHTS`]. `memory` must already be resolved (not Auto).
+fn table_size(
+    memory: Memory,
+    dense_cells: u128,
+    outputs: usize,
+) -> Result<(usize, Option<usize>), LearnError> {
+    let outputs = outputs as u128;
+    Ok(match memory {
+        Memory::Dense => {
+            if dense_cells * outputs > MAX_TABLE_WEIGHTS as u128 {
+                return Err(LearnError::invalid(
+                    "memory",
+                    format!(
+                        "a dense table needs {} weights, more than the limit {MAX_TABLE_WEIGHTS}; use Memory::Hashed",
+                        dense_cells * outputs
+                    ),
+                ));
+            }
+            (dense_cells as usize, None)
+        }
+        Memory::Hashed { cells } => {
+            if cells == 0 || cells as u128 * outputs > MAX_TABLE_WEIGHTS as u128 {
+                return Err(LearnError::invalid(
+                    "memory.cells",
+                    format!("must be between 1 and {MAX_TABLE_WEIGHTS} / outputs, got {cells}"),
+                ));
+            }
+            (cells, Some(cells))
+        }
+        Memory::Auto => unreachable!("resolved above"),
+    })
+}
+
 impl Cmac {
     /// Build a CMAC with all weights zero. Errors name the bad parameter.
     pub fn new(config: CmacConfig) -> Result<Self, LearnError> {
@@ -477,7 +636,6 @@ impl Cmac {
             ));
         }
         let layers = config.layers;
-        let n_inputs = config.inputs.len();
         let quantisers = config
             .inputs
             .iter()
@@ -485,125 +643,14 @@ impl Cmac {
             .map(|(d, spec)| validate_input(d, spec))
             .collect::<Result<Vec<_>, _>>()?;
 
-        let shifts: Vec<Vec<usize>> = match &config.shifts {
-            None => (0..layers).map(|i| vec![i; n_inputs]).collect(),
-            Some(s) => {
-                if s.len() != layers {
-                    return Err(LearnError::invalid(
-                        "shifts",
-                        format!("needs one row per layer ({layers}), got {}", s.len()),
-                    ));
-                }
-                for (i, row) in s.iter().enumerate() {
-                    if row.len() != n_inputs {
-                        return Err(LearnError::invalid(
-                            format!("shifts[{i}]"),
-                            format!("needs one shift per input ({n_inputs}), got {}", row.len()),
-                        ));
-                    }
-                    // On a line a shift of L cells or more repeats a smaller one; on a circle
-                    // (a periodic input) it also moves the seam, so any shift below the
-                    // resolution is meaningful there.
-                    let limit = |d: usize| {
-                        if quantisers[d].periodic {
-                            quantisers[d].resolution
-                        } else {
-                            layers
-                        }
-                    };
-                    if let Some(d) = (0..row.len()).find(|&d| row[d] >= limit(d)) {
-                        let what = if quantisers[d].periodic {
-                            "the resolution of this periodic input"
-                        } else {
-                            "the number of layers"
-                        };
-                        return Err(LearnError::invalid(
-                            format!("shifts[{i}][{d}]"),
-                            format!("must be below {what} ({}), got {}", limit(d), row[d]),
-                        ));
-                    }
-                }
-                s.clone()
-            }
-        };
-        let mut offsets = vec![0usize; layers * n_inputs];
-        for (i, row) in shifts.iter().enumerate() {
-            for (d, &s) in row.iter().enumerate() {
-                let q = &quantisers[d];
-                offsets[i * n_inputs + d] = if q.periodic {
-                    (layers - 1 + q.resolution - s % q.resolution) % q.resolution
-                } else {
-                    layers - 1 - s
-                };
-            }
-        }
-
-        // Boxes per input: enough for the largest box index any layer can produce.
-        let boxes_per_input: Vec<usize> = quantisers
-            .iter()
-            .enumerate()
-            .map(|(d, q)| {
-                if q.periodic {
-                    q.resolution.div_ceil(layers)
-                } else {
-                    let max_offset = (0..layers)
-                        .map(|i| offsets[i * n_inputs + d])
-                        .max()
-                        .unwrap_or(0);
-                    (q.resolution - 1 + max_offset) / layers + 1
-                }
-            })
-            .collect();
-        // Flattened box index of layer i: i * boxes_per_layer + Σ box_d * stride_d. It must
-        // fit below u64::MAX (which marks an empty hashed cell).
-        let mut strides = vec![0u64; n_inputs];
-        let mut boxes_per_layer: u128 = 1;
-        for (d, &n) in boxes_per_input.iter().enumerate() {
-            strides[d] = boxes_per_layer as u64;
-            boxes_per_layer *= n as u128;
-            if boxes_per_layer * layers as u128 >= u64::MAX as u128 {
-                return Err(LearnError::invalid(
-                    "inputs",
-                    "too many boxes: layers × Π boxes per input must stay below 2^64",
-                ));
-            }
-        }
+        let shifts = resolve_shifts(&config.shifts, layers, &quantisers)?;
+        let offsets = layer_offsets(&shifts, layers, &quantisers);
+        let boxes_per_input = count_boxes_per_input(&quantisers, &offsets, layers);
+        let (strides, boxes_per_layer) = box_strides(&boxes_per_input, layers)?;
         let dense_cells = boxes_per_layer * layers as u128;
-        let outputs = config.outputs as u128;
 
-        if config.memory == Memory::Auto {
-            config.memory = if dense_cells * outputs <= AUTO_DENSE_MAX_WEIGHTS as u128 {
-                Memory::Dense
-            } else {
-                Memory::Hashed {
-                    cells: (AUTO_DENSE_MAX_WEIGHTS / config.outputs).max(1),
-                }
-            };
-        }
-        let (cells, hashed_cells) = match config.memory {
-            Memory::Dense => {
-                if dense_cells * outputs > MAX_TABLE_WEIGHTS as u128 {
-                    return Err(LearnError::invalid(
-                        "memory",
-                        format!(
-                            "a dense table needs {} weights, more than the limit {MAX_TABLE_WEIGHTS}; use Memory::Hashed",
-                            dense_cells * outputs
-                        ),
-                    ));
-                }
-                (dense_cells as usize, None)
-            }
-            Memory::Hashed { cells } => {
-                if cells == 0 || cells as u128 * outputs > MAX_TABLE_WEIGHTS as u128 {
-                    return Err(LearnError::invalid(
-                        "memory.cells",
-                        format!("must be between 1 and {MAX_TABLE_WEIGHTS} / outputs, got {cells}"),
-                    ));
-                }
-                (cells, Some(cells))
-            }
-            Memory::Auto => unreachable!("resolved above"),
-        };
+        config.memory = resolve_auto_memory(config.memory, dense_cells, config.outputs);
+        let (cells, hashed_cells) = table_size(config.memory, dense_cells, config.outputs)?;
         let tracking = hashed_cells.map(|n| HashTracking {
             owner: vec![EMPTY; n],
             shared: vec![false; n],
