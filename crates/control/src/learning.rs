@@ -249,40 +249,10 @@ pub fn learn<R: Robot + ?Sized>(
         } else if progress.walking_s >= max_walking_s {
             break;
         }
-        let start = match (controller.search_mid_pair(), progress.last_learning_seed) {
-            (true, Some(same)) => same,
-            _ => episode_seed(seed, progress.episodes),
-        };
-        progress.last_learning_seed = Some(start);
-        let randomised = &scenario.learning.randomised;
-        if randomised.applies(continuing) {
-            world(robot, &randomised.draw(scenario, start))?;
-        } else {
-            world(robot, scenario)?;
-        }
-        controller.begin_search_episode()?;
-        let mut critic_sum = 0.0;
-        let result = run_episode(robot, controller, &schedule, start, &mut |record, _| {
-            critic_sum += record.total_critic
-        });
-        let summary = match result {
-            Ok(s) => s,
-            Err(e) => {
-                controller.end_search_episode(None)?;
-                return Err(e);
-            }
-        };
-        let target_periods = (target / robot.control_period_s()).round() as u64;
-        let cot_weight = scenario.actor.episode_search.cost_of_transport_weight;
-        let cot_charge = if cot_weight > 0.0 {
-            let weight_n = scenario.robot.robot_mass_kg() * scenario.sim.gravity_m_s2;
-            cot_weight * sensed_cost_of_transport(summary.energy_j, weight_n, summary.odometry_m)
-        } else {
-            0.0
-        };
-        controller.end_search_episode(Some(
-            episode_reinforcement(critic_sum, summary.control_periods, target_periods) - cot_charge,
-        ))?;
+        let start = begin_learning_episode(
+            robot, controller, scenario, seed, progress, continuing, world,
+        )?;
+        let summary = run_search_episode(robot, controller, scenario, &schedule, start)?;
         let reached = progress.record(&summary, target, false);
         if reached && !progress.learned {
             world(robot, scenario)?;
@@ -299,6 +269,68 @@ pub fn learn<R: Robot + ?Sized>(
         }
     }
     Ok(())
+}
+
+/// Choose the next learning episode's seed (the same one again while the episode search
+/// compares the two halves of a mid pair), record it in `progress`, and put the robot into
+/// that episode's world: randomised if `learning.randomised` applies, else the scenario's.
+fn begin_learning_episode<R: Robot + ?Sized>(
+    robot: &mut R,
+    controller: &Controller,
+    scenario: &Scenario,
+    seed: u64,
+    progress: &mut Progress,
+    continuing: bool,
+    world: &mut WorldChange<R>,
+) -> Result<u64, ControlError> {
+    let start = match (controller.search_mid_pair(), progress.last_learning_seed) {
+        (true, Some(same)) => same,
+        _ => episode_seed(seed, progress.episodes),
+    };
+    progress.last_learning_seed = Some(start);
+    let randomised = &scenario.learning.randomised;
+    if randomised.applies(continuing) {
+        world(robot, &randomised.draw(scenario, start))?;
+    } else {
+        world(robot, scenario)?;
+    }
+    Ok(start)
+}
+
+/// Run one learning episode from seed `start` as a trial of the episode search, and end the
+/// trial with the episode's reinforcement (less the cost-of-transport charge, if weighted).
+fn run_search_episode<R: Robot + ?Sized>(
+    robot: &mut R,
+    controller: &mut Controller,
+    scenario: &Scenario,
+    schedule: &Schedule,
+    start: u64,
+) -> Result<EpisodeSummary, ControlError> {
+    let target = scenario.learning.target_walk_s;
+    controller.begin_search_episode()?;
+    let mut critic_sum = 0.0;
+    let result = run_episode(robot, controller, schedule, start, &mut |record, _| {
+        critic_sum += record.total_critic
+    });
+    let summary = match result {
+        Ok(s) => s,
+        Err(e) => {
+            controller.end_search_episode(None)?;
+            return Err(e);
+        }
+    };
+    let target_periods = (target / robot.control_period_s()).round() as u64;
+    let cot_weight = scenario.actor.episode_search.cost_of_transport_weight;
+    let cot_charge = if cot_weight > 0.0 {
+        let weight_n = scenario.robot.robot_mass_kg() * scenario.sim.gravity_m_s2;
+        cot_weight * sensed_cost_of_transport(summary.energy_j, weight_n, summary.odometry_m)
+    } else {
+        0.0
+    };
+    controller.end_search_episode(Some(
+        episode_reinforcement(critic_sum, summary.control_periods, target_periods) - cot_charge,
+    ))?;
+    Ok(summary)
 }
 
 #[cfg(test)]

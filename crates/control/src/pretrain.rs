@@ -184,7 +184,6 @@ pub fn pretrain<R: Robot + ?Sized>(
     progress: &mut ProgressFn,
 ) -> Result<(ControllerState, PretrainReport), ControlError> {
     let p = &scenario.pretrain;
-    let dt = scenario.robot.control_period_s;
 
     // 1. The CPG by LMS.
     let mut controller = Controller::new(scenario, seed)?;
@@ -206,75 +205,7 @@ pub fn pretrain<R: Robot + ?Sized>(
         error_name: "mean_abs_posture_rad".into(),
     };
     if scenario.posture.enabled && p.posture_sim_s > 0.0 {
-        let mut teaching = Controller::new(scenario, seed)?;
-        teaching.load(&controller.save())?;
-        teaching.unregister(GuardianRole::Posture);
-        let weight = scenario.critic.posture;
-        let mut posture_params = scenario.posture.clone();
-        posture_params.alpha = p.posture_alpha;
-        teaching.register(
-            Box::new(PostureGuardian::new(&posture_params)?.with_ankle_teacher(
-                p.ankle_teacher_kp,
-                p.ankle_teacher_kd,
-                dt,
-            )),
-            weight,
-        );
-        teaching.register(
-            Box::new(StepLengthTeacher {
-                kp: p.step_teacher_kp,
-                kd: p.step_teacher_kd,
-                leg_length_m: scenario.robot.leg_length_m(),
-                control_period_s: dt,
-                threshold_rad: scenario.posture.threshold_rad,
-                acting: false,
-            }),
-            0.0,
-        );
-        if p.posture_disturbance_rad > 0.0 {
-            teaching.register(
-                Box::new(AnkleDisturbance {
-                    max_rad: p.posture_disturbance_rad,
-                    offset_rad: 0.0,
-                    rng: ChaCha8Rng::seed_from_u64(seed ^ 0xd157),
-                }),
-                0.0,
-            );
-        }
-        teaching.set_mode(Mode {
-            cpg_learns: false,
-            guardians_learn: true,
-            critics_learn: true,
-            exploration_learns: false,
-            sigma_override_rad: Some(0.0),
-            guardian_r_hat_override: Some(1.0),
-        });
-        // Final error: the mean |posture| the teachers and the CMAC together held, over the
-        // last fifth of the samples.
-        let (mut abs_sum, mut n) = (0.0, 0u64);
-        let (samples, episodes, sim_s) = run_for(
-            robot,
-            &mut teaching,
-            &schedule,
-            seed ^ 0x1,
-            p.posture_sim_s,
-            "posture",
-            progress,
-            &mut |_, r, done| {
-                if done > 0.8 {
-                    abs_sum += r.ctx.sensors.posture_rad.abs();
-                    n += 1;
-                }
-            },
-        )?;
-        controller.load(&teaching.save())?;
-        posture = PhaseReport {
-            samples,
-            sim_s,
-            episodes,
-            final_error: abs_sum / n.max(1) as f64,
-            error_name: "mean_abs_posture_rad".into(),
-        };
+        posture = pretrain_posture(scenario, robot, &mut controller, &schedule, seed, progress)?;
     }
 
     // 3. The critics, sigma switching on and off at random times.
@@ -286,49 +217,7 @@ pub fn pretrain<R: Robot + ?Sized>(
         error_name: "mean_abs_td_error".into(),
     };
     if p.critic_sim_s > 0.0 {
-        controller.set_mode(Mode {
-            cpg_learns: false,
-            guardians_learn: false,
-            critics_learn: true,
-            exploration_learns: false,
-            sigma_override_rad: Some(0.0),
-            guardian_r_hat_override: None,
-        });
-        let mut rng = ChaCha8Rng::seed_from_u64(seed ^ 0xc0ffee);
-        let mut next_switch = exp_sample(&mut rng, p.critic_switch_mean_s);
-        let mut on = false;
-        let (mut abs_sum, mut count) = (0.0, 0u64);
-        let mut elapsed = 0.0;
-        let (samples, episodes, sim_s) = run_for(
-            robot,
-            &mut controller,
-            &schedule,
-            seed ^ 0x2,
-            p.critic_sim_s,
-            "critics",
-            progress,
-            &mut |ctl, r, done| {
-                elapsed += dt;
-                if elapsed >= next_switch {
-                    on = !on;
-                    next_switch = elapsed + exp_sample(&mut rng, p.critic_switch_mean_s);
-                    let mut mode = ctl.mode;
-                    mode.sigma_override_rad = Some(if on { p.critic_sigma_rad } else { 0.0 });
-                    ctl.set_mode(mode);
-                }
-                if done > 0.8 {
-                    abs_sum += r.total_critic.abs();
-                    count += 1;
-                }
-            },
-        )?;
-        critics = PhaseReport {
-            samples,
-            sim_s,
-            episodes,
-            final_error: abs_sum / count.max(1) as f64,
-            error_name: "mean_abs_td_error".into(),
-        };
+        critics = pretrain_critics(scenario, robot, &mut controller, &schedule, seed, progress)?;
     }
     controller.set_mode(Mode::learning());
     Ok((
@@ -339,6 +228,159 @@ pub fn pretrain<R: Robot + ?Sized>(
             critics,
         },
     ))
+}
+
+/// A copy of `controller` set up to teach the posture CMAC (phase 2): its posture guardian
+/// replaced by one with the ankle teacher and the pre-training rate, the step-length teacher
+/// and the optional ankle disturbance registered, sigma 0 and the teachers trusted.
+fn posture_teaching_controller(
+    scenario: &Scenario,
+    controller: &Controller,
+    seed: u64,
+) -> Result<Controller, ControlError> {
+    let p = &scenario.pretrain;
+    let dt = scenario.robot.control_period_s;
+    let mut teaching = Controller::new(scenario, seed)?;
+    teaching.load(&controller.save())?;
+    teaching.unregister(GuardianRole::Posture);
+    let weight = scenario.critic.posture;
+    let mut posture_params = scenario.posture.clone();
+    posture_params.alpha = p.posture_alpha;
+    teaching.register(
+        Box::new(PostureGuardian::new(&posture_params)?.with_ankle_teacher(
+            p.ankle_teacher_kp,
+            p.ankle_teacher_kd,
+            dt,
+        )),
+        weight,
+    );
+    teaching.register(
+        Box::new(StepLengthTeacher {
+            kp: p.step_teacher_kp,
+            kd: p.step_teacher_kd,
+            leg_length_m: scenario.robot.leg_length_m(),
+            control_period_s: dt,
+            threshold_rad: scenario.posture.threshold_rad,
+            acting: false,
+        }),
+        0.0,
+    );
+    if p.posture_disturbance_rad > 0.0 {
+        teaching.register(
+            Box::new(AnkleDisturbance {
+                max_rad: p.posture_disturbance_rad,
+                offset_rad: 0.0,
+                rng: ChaCha8Rng::seed_from_u64(seed ^ 0xd157),
+            }),
+            0.0,
+        );
+    }
+    teaching.set_mode(Mode {
+        cpg_learns: false,
+        guardians_learn: true,
+        critics_learn: true,
+        exploration_learns: false,
+        sigma_override_rad: Some(0.0),
+        guardian_r_hat_override: Some(1.0),
+    });
+    Ok(teaching)
+}
+
+/// Phase 2: teach the posture CMAC with its two teachers for `posture_sim_s`, then load what
+/// was learned back into `controller`.
+fn pretrain_posture<R: Robot + ?Sized>(
+    scenario: &Scenario,
+    robot: &mut R,
+    controller: &mut Controller,
+    schedule: &Schedule,
+    seed: u64,
+    progress: &mut ProgressFn,
+) -> Result<PhaseReport, ControlError> {
+    let p = &scenario.pretrain;
+    let mut teaching = posture_teaching_controller(scenario, controller, seed)?;
+    // Final error: the mean |posture| the teachers and the CMAC together held, over the
+    // last fifth of the samples.
+    let (mut abs_sum, mut n) = (0.0, 0u64);
+    let (samples, episodes, sim_s) = run_for(
+        robot,
+        &mut teaching,
+        schedule,
+        seed ^ 0x1,
+        p.posture_sim_s,
+        "posture",
+        progress,
+        &mut |_, r, done| {
+            if done > 0.8 {
+                abs_sum += r.ctx.sensors.posture_rad.abs();
+                n += 1;
+            }
+        },
+    )?;
+    controller.load(&teaching.save())?;
+    Ok(PhaseReport {
+        samples,
+        sim_s,
+        episodes,
+        final_error: abs_sum / n.max(1) as f64,
+        error_name: "mean_abs_posture_rad".into(),
+    })
+}
+
+/// Phase 3: train the critics for `critic_sim_s`, the actors fixed, with sigma switching
+/// between zero and `critic_sigma_rad` at exponentially distributed times.
+fn pretrain_critics<R: Robot + ?Sized>(
+    scenario: &Scenario,
+    robot: &mut R,
+    controller: &mut Controller,
+    schedule: &Schedule,
+    seed: u64,
+    progress: &mut ProgressFn,
+) -> Result<PhaseReport, ControlError> {
+    let p = &scenario.pretrain;
+    let dt = scenario.robot.control_period_s;
+    controller.set_mode(Mode {
+        cpg_learns: false,
+        guardians_learn: false,
+        critics_learn: true,
+        exploration_learns: false,
+        sigma_override_rad: Some(0.0),
+        guardian_r_hat_override: None,
+    });
+    let mut rng = ChaCha8Rng::seed_from_u64(seed ^ 0xc0ffee);
+    let mut next_switch = exp_sample(&mut rng, p.critic_switch_mean_s);
+    let mut on = false;
+    let (mut abs_sum, mut count) = (0.0, 0u64);
+    let mut elapsed = 0.0;
+    let (samples, episodes, sim_s) = run_for(
+        robot,
+        controller,
+        schedule,
+        seed ^ 0x2,
+        p.critic_sim_s,
+        "critics",
+        progress,
+        &mut |ctl, r, done| {
+            elapsed += dt;
+            if elapsed >= next_switch {
+                on = !on;
+                next_switch = elapsed + exp_sample(&mut rng, p.critic_switch_mean_s);
+                let mut mode = ctl.mode;
+                mode.sigma_override_rad = Some(if on { p.critic_sigma_rad } else { 0.0 });
+                ctl.set_mode(mode);
+            }
+            if done > 0.8 {
+                abs_sum += r.total_critic.abs();
+                count += 1;
+            }
+        },
+    )?;
+    Ok(PhaseReport {
+        samples,
+        sim_s,
+        episodes,
+        final_error: abs_sum / count.max(1) as f64,
+        error_name: "mean_abs_td_error".into(),
+    })
 }
 
 fn exp_sample(rng: &mut ChaCha8Rng, mean_s: f64) -> f64 {
