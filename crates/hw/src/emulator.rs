@@ -163,6 +163,52 @@ pub struct Emulator {
     stats: EmulatorStats,
 }
 
+/// Check the emulator's options, then that the robot's model name fits in the handshake.
+fn validate_options(options: &EmulatorOptions, robot: &RobotParams) -> Result<(), HwError> {
+    let bad =
+        |field: &str, problem: String| HwError::Emulator(format!("option `{field}` {problem}"));
+    if !(0.0..=1.0).contains(&options.fault_rate) {
+        return Err(bad(
+            "fault_rate",
+            format!("= {}: must be a probability in [0, 1]", options.fault_rate),
+        ));
+    }
+    if options.watchdog_ms == 0 {
+        return Err(bad("watchdog_ms", "= 0: must be at least 1 ms".into()));
+    }
+    if !(options.restart_dead_time_s.is_finite()
+        && options.restart_dead_time_s >= 0.0
+        && options.restart_dead_time_s < 3600.0)
+    {
+        return Err(bad(
+            "restart_dead_time_s",
+            format!("= {}: must be in [0, 3600) s", options.restart_dead_time_s),
+        ));
+    }
+    if !(0.0..=1.0).contains(&options.restart_dead_time_spread) {
+        return Err(bad(
+            "restart_dead_time_spread",
+            format!("= {}: must be in [0, 1]", options.restart_dead_time_spread),
+        ));
+    }
+    if options.max_fault_delay_ms == 0 || options.max_fault_delay_ms > 1000 {
+        return Err(bad(
+            "max_fault_delay_ms",
+            format!("= {}: must be in [1, 1000] ms", options.max_fault_delay_ms),
+        ));
+    }
+    if robot.model.len() > MAX_MODEL_NAME {
+        return Err(bad(
+            "robot.model",
+            format!(
+                "is {} bytes: the handshake carries at most {MAX_MODEL_NAME}",
+                robot.model.len()
+            ),
+        ));
+    }
+    Ok(())
+}
+
 impl Emulator {
     /// An emulator with the default options and the given byte fault rate.
     pub fn new(
@@ -194,47 +240,7 @@ impl Emulator {
         let check = Check::new("emulator");
         robot.validate(&check.at("robot"))?;
         sim.validate(&check.at("sim"), robot.control_period_s, robot.pid_period_s)?;
-        let bad =
-            |field: &str, problem: String| HwError::Emulator(format!("option `{field}` {problem}"));
-        if !(0.0..=1.0).contains(&options.fault_rate) {
-            return Err(bad(
-                "fault_rate",
-                format!("= {}: must be a probability in [0, 1]", options.fault_rate),
-            ));
-        }
-        if options.watchdog_ms == 0 {
-            return Err(bad("watchdog_ms", "= 0: must be at least 1 ms".into()));
-        }
-        if !(options.restart_dead_time_s.is_finite()
-            && options.restart_dead_time_s >= 0.0
-            && options.restart_dead_time_s < 3600.0)
-        {
-            return Err(bad(
-                "restart_dead_time_s",
-                format!("= {}: must be in [0, 3600) s", options.restart_dead_time_s),
-            ));
-        }
-        if !(0.0..=1.0).contains(&options.restart_dead_time_spread) {
-            return Err(bad(
-                "restart_dead_time_spread",
-                format!("= {}: must be in [0, 1]", options.restart_dead_time_spread),
-            ));
-        }
-        if options.max_fault_delay_ms == 0 || options.max_fault_delay_ms > 1000 {
-            return Err(bad(
-                "max_fault_delay_ms",
-                format!("= {}: must be in [1, 1000] ms", options.max_fault_delay_ms),
-            ));
-        }
-        if robot.model.len() > MAX_MODEL_NAME {
-            return Err(bad(
-                "robot.model",
-                format!(
-                    "is {} bytes: the handshake carries at most {MAX_MODEL_NAME}",
-                    robot.model.len()
-                ),
-            ));
-        }
+        validate_options(&options, &robot)?;
         // The robot's own limits in counts, computed as the host's filter does: the firmware
         // clamps too and never trusts the host.
         let (lower_counts, upper_counts) =
