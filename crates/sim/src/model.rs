@@ -201,12 +201,82 @@ fn leg_geometry(robot: &RobotParams, sim: &SimParams, leg: Leg) -> (f64, f64, f6
 /// Build the world with the robot standing, feet flat, the hands on the handle, on the ground
 /// of `sim.world` (its uneven heights, if any, given by `ground_heights_m`, see
 /// [`uneven_ground_heights`]; the robot stands where the ground is at height 0).
+///
+/// The bodies, colliders and joints are inserted in a fixed order (ground, torso, each leg,
+/// arm, cart, handle, wheels): rapier's handles, and so the simulation, depend on it.
 pub fn build(
     robot: &RobotParams,
     sim: &SimParams,
     pose: StandingPose,
     ground_heights_m: Option<&[f64]>,
 ) -> (PhysicsWorld, Model) {
+    let mut world = new_world(sim);
+
+    let ground_group = InteractionGroups::new(
+        Group::GROUP_1,
+        Group::GROUP_2 | Group::GROUP_3,
+        InteractionTestMode::And,
+    );
+    let foot_group =
+        InteractionGroups::new(Group::GROUP_2, Group::GROUP_1, InteractionTestMode::And);
+    let wheel_group =
+        InteractionGroups::new(Group::GROUP_3, Group::GROUP_1, InteractionTestMode::And);
+
+    let ground_colliders = insert_ground(&mut world, ground_heights_m, ground_group);
+
+    let (torso, hip_y) = insert_torso(&mut world, robot, sim, pose);
+
+    let mut legs = Vec::new();
+    let mut joint_bodies = [(torso, torso); LEG_JOINTS];
+    let mut leg_lengths = [(0.0, 0.0); 2];
+    for leg in Leg::BOTH {
+        let (bodies, lengths) = insert_leg(
+            &mut world,
+            robot,
+            sim,
+            leg,
+            torso,
+            hip_y,
+            foot_group,
+            &mut joint_bodies,
+        );
+        leg_lengths[leg.index()] = lengths;
+        legs.push(bodies);
+    }
+
+    let (arm, handle_x_m) = insert_arm(&mut world, robot, pose, torso, hip_y);
+    let cart = insert_cart_frame(&mut world, robot, handle_x_m);
+    let handle = insert_handle(&mut world, robot, sim, cart, handle_x_m);
+    let hand_joint = revolute(&mut world, arm, handle, (0.0, -robot.arm.length_m), None);
+    let (wheels, wheel_colliders) = insert_wheels(
+        &mut world,
+        robot,
+        sim,
+        cart,
+        handle_x_m,
+        wheel_group,
+        ground_colliders[0],
+    );
+
+    let model = Model {
+        ground_colliders,
+        torso,
+        legs: [legs[0], legs[1]],
+        arm,
+        handle,
+        cart,
+        wheels,
+        wheel_colliders,
+        hand_joint,
+        joint_bodies,
+        leg_lengths_m: leg_lengths,
+    };
+    (world, model)
+}
+
+/// An empty world with `sim`'s gravity (tilted by the slope), step, solver iterations and
+/// contact softness.
+fn new_world(sim: &SimParams) -> PhysicsWorld {
     let mut world = PhysicsWorld::new();
     let slope = sim.world.slope_rad();
     // Uphill is +x: gravity pulls back along the ground and into it.
@@ -229,17 +299,16 @@ pub fn build(
     );
     world.integration_parameters.contact_softness = softness;
     world.integration_parameters.static_contact_softness = softness;
+    world
+}
 
-    let ground_group = InteractionGroups::new(
-        Group::GROUP_1,
-        Group::GROUP_2 | Group::GROUP_3,
-        InteractionTestMode::And,
-    );
-    let foot_group =
-        InteractionGroups::new(Group::GROUP_2, Group::GROUP_1, InteractionTestMode::And);
-    let wheel_group =
-        InteractionGroups::new(Group::GROUP_3, Group::GROUP_1, InteractionTestMode::And);
-
+/// Insert the ground: the flat slab, then the uneven heightfield if there are heights.
+/// Returns their colliders in that order.
+fn insert_ground(
+    world: &mut PhysicsWorld,
+    ground_heights_m: Option<&[f64]>,
+    ground_group: InteractionGroups,
+) -> Vec<ColliderHandle> {
     // Ground: a long fixed slab whose top is y = 0, or just below the uneven ground.
     let low_m = ground_heights_m
         .map(|h| h.iter().fold(0.0f64, |a, &b| a.min(b)) - 0.01)
@@ -265,7 +334,17 @@ pub fn build(
             Some(field),
         ));
     }
+    ground_colliders
+}
 
+/// Insert the torso at its standing tilt, its hip axis over the origin at the height the
+/// right leg gives. Returns the torso's body and that hip height, m.
+fn insert_torso(
+    world: &mut PhysicsWorld,
+    robot: &RobotParams,
+    sim: &SimParams,
+    pose: StandingPose,
+) -> (RigidBodyHandle, f64) {
     // The hip stands over the origin with both legs vertical; the right leg decides the
     // hip height, and a shorter left leg (imperfections) stands on its toes' worth of air.
     let (r_thigh, r_shank, _) = leg_geometry(robot, sim, Leg::Right);
@@ -273,7 +352,7 @@ pub fn build(
     let t = &robot.torso;
     let torso_inertia = t.mass_kg * (t.length_m.powi(2) + t.depth_m.powi(2)) / 12.0;
     let torso = body(
-        &mut world,
+        world,
         0.0,
         hip_y,
         pose.torso_rad,
@@ -281,84 +360,107 @@ pub fn build(
         t.mass_kg,
         torso_inertia,
     );
+    (torso, hip_y)
+}
 
-    let mut legs = Vec::new();
-    let mut joint_bodies = [(torso, torso); LEG_JOINTS];
-    let mut leg_lengths = [(0.0, 0.0); 2];
-    for leg in Leg::BOTH {
-        let (thigh_len, shank_len, mass_scale) = leg_geometry(robot, sim, leg);
-        leg_lengths[leg.index()] = (thigh_len, shank_len);
-        let m_thigh = robot.thigh.mass_kg * mass_scale;
-        let m_shank = robot.shank.mass_kg * mass_scale;
-        let m_foot = robot.foot.mass_kg * mass_scale;
-        let thigh = body(
-            &mut world,
-            0.0,
-            hip_y,
-            0.0,
-            (0.0, -thigh_len / 2.0),
-            m_thigh,
-            m_thigh * thigh_len.powi(2) / 12.0,
-        );
-        let knee_y = hip_y - thigh_len;
-        let shank = body(
-            &mut world,
-            0.0,
-            knee_y,
-            0.0,
-            (0.0, -shank_len / 2.0),
-            m_shank,
-            m_shank * shank_len.powi(2) / 12.0,
-        );
-        let ankle_y = knee_y - shank_len;
-        let f = &robot.foot;
-        let centre = (f.length_m / 2.0 - f.heel_m, -f.ankle_height_m * 0.6);
-        let foot_inertia = m_foot * (f.length_m.powi(2) + f.ankle_height_m.powi(2)) / 12.0;
-        let foot = body(&mut world, 0.0, ankle_y, 0.0, centre, m_foot, foot_inertia);
-        let foot_collider = world.insert_collider(
-            ColliderBuilder::cuboid((f.length_m / 2.0) as f32, (FOOT_THICKNESS_M / 2.0) as f32)
-                .translation(v(
-                    f.length_m / 2.0 - f.heel_m,
-                    -f.ankle_height_m + FOOT_THICKNESS_M / 2.0,
-                ))
-                .density(0.0)
-                .friction(sim.foot_friction as f32)
-                .restitution(0.0)
-                .collision_groups(foot_group),
-            Some(foot),
-        );
-        let lim = |k: JointKind| {
-            Some([
-                robot.joint(k).lower_limit_rad,
-                robot.joint(k).upper_limit_rad,
-            ])
-        };
-        revolute(&mut world, torso, thigh, (0.0, 0.0), lim(JointKind::Hip));
-        revolute(
-            &mut world,
-            thigh,
-            shank,
-            (0.0, -thigh_len),
-            lim(JointKind::Knee),
-        );
-        revolute(
-            &mut world,
-            shank,
-            foot,
-            (0.0, -shank_len),
-            lim(JointKind::Ankle),
-        );
-        joint_bodies[joint_index(leg, JointKind::Hip)] = (torso, thigh);
-        joint_bodies[joint_index(leg, JointKind::Knee)] = (thigh, shank);
-        joint_bodies[joint_index(leg, JointKind::Ankle)] = (shank, foot);
-        legs.push(LegBodies {
-            thigh,
-            shank,
-            foot,
-            foot_collider,
-        });
-    }
+/// Insert one leg hanging vertically from the hip at height `hip_y` (m): thigh, shank and
+/// foot bodies, the foot's collider, then the hip, knee and ankle joints, whose bodies are
+/// recorded in `joint_bodies`. Returns the leg's bodies and its (thigh, shank) lengths, m.
+#[allow(clippy::too_many_arguments)]
+fn insert_leg(
+    world: &mut PhysicsWorld,
+    robot: &RobotParams,
+    sim: &SimParams,
+    leg: Leg,
+    torso: RigidBodyHandle,
+    hip_y: f64,
+    foot_group: InteractionGroups,
+    joint_bodies: &mut [(RigidBodyHandle, RigidBodyHandle); LEG_JOINTS],
+) -> (LegBodies, (f64, f64)) {
+    let (thigh_len, shank_len, mass_scale) = leg_geometry(robot, sim, leg);
+    let m_thigh = robot.thigh.mass_kg * mass_scale;
+    let m_shank = robot.shank.mass_kg * mass_scale;
+    let m_foot = robot.foot.mass_kg * mass_scale;
+    let thigh = body(
+        world,
+        0.0,
+        hip_y,
+        0.0,
+        (0.0, -thigh_len / 2.0),
+        m_thigh,
+        m_thigh * thigh_len.powi(2) / 12.0,
+    );
+    let knee_y = hip_y - thigh_len;
+    let shank = body(
+        world,
+        0.0,
+        knee_y,
+        0.0,
+        (0.0, -shank_len / 2.0),
+        m_shank,
+        m_shank * shank_len.powi(2) / 12.0,
+    );
+    let ankle_y = knee_y - shank_len;
+    let (foot, foot_collider) = insert_foot(world, robot, sim, ankle_y, m_foot, foot_group);
+    let lim = |k: JointKind| {
+        Some([
+            robot.joint(k).lower_limit_rad,
+            robot.joint(k).upper_limit_rad,
+        ])
+    };
+    revolute(world, torso, thigh, (0.0, 0.0), lim(JointKind::Hip));
+    revolute(world, thigh, shank, (0.0, -thigh_len), lim(JointKind::Knee));
+    revolute(world, shank, foot, (0.0, -shank_len), lim(JointKind::Ankle));
+    joint_bodies[joint_index(leg, JointKind::Hip)] = (torso, thigh);
+    joint_bodies[joint_index(leg, JointKind::Knee)] = (thigh, shank);
+    joint_bodies[joint_index(leg, JointKind::Ankle)] = (shank, foot);
+    let bodies = LegBodies {
+        thigh,
+        shank,
+        foot,
+        foot_collider,
+    };
+    (bodies, (thigh_len, shank_len))
+}
 
+/// Insert a foot of mass `m_foot_kg` with its ankle axis at height `ankle_y` (m), then its
+/// sole collider, the box that touches the ground.
+fn insert_foot(
+    world: &mut PhysicsWorld,
+    robot: &RobotParams,
+    sim: &SimParams,
+    ankle_y: f64,
+    m_foot_kg: f64,
+    foot_group: InteractionGroups,
+) -> (RigidBodyHandle, ColliderHandle) {
+    let f = &robot.foot;
+    let centre = (f.length_m / 2.0 - f.heel_m, -f.ankle_height_m * 0.6);
+    let foot_inertia = m_foot_kg * (f.length_m.powi(2) + f.ankle_height_m.powi(2)) / 12.0;
+    let foot = body(world, 0.0, ankle_y, 0.0, centre, m_foot_kg, foot_inertia);
+    let foot_collider = world.insert_collider(
+        ColliderBuilder::cuboid((f.length_m / 2.0) as f32, (FOOT_THICKNESS_M / 2.0) as f32)
+            .translation(v(
+                f.length_m / 2.0 - f.heel_m,
+                -f.ankle_height_m + FOOT_THICKNESS_M / 2.0,
+            ))
+            .density(0.0)
+            .friction(sim.foot_friction as f32)
+            .restitution(0.0)
+            .collision_groups(foot_group),
+        Some(foot),
+    );
+    (foot, foot_collider)
+}
+
+/// Insert the arm and its shoulder joint. Returns the arm's body and the handle's x, m.
+fn insert_arm(
+    world: &mut PhysicsWorld,
+    robot: &RobotParams,
+    pose: StandingPose,
+    torso: RigidBodyHandle,
+    hip_y: f64,
+) -> (RigidBodyHandle, f64) {
+    let t = &robot.torso;
     // Arm: from the shoulder at the torso's top, down and forward to the handle at its
     // constant height.
     let shoulder_x = -t.length_m * pose.torso_rad.sin();
@@ -370,7 +472,7 @@ pub fn build(
     let handle_x = shoulder_x + arm_len * arm_angle.sin();
     let m_arm = robot.arm.mass_kg;
     let arm = body(
-        &mut world,
+        world,
         shoulder_x,
         shoulder_y,
         arm_angle,
@@ -378,13 +480,32 @@ pub fn build(
         m_arm,
         m_arm * arm_len.powi(2) / 12.0,
     );
-    revolute(&mut world, torso, arm, (0.0, t.length_m), None);
+    revolute(world, torso, arm, (0.0, t.length_m), None);
+    (arm, handle_x)
+}
 
-    // Cart frame, its origin on the handle axis: handle, bars down to the axles, the corner
-    // masses on the axles (low, so the cart does not pitch).
+/// The cart's rear and front axles' x and their y, m, in the cart frame (origin on the
+/// handle axis).
+fn cart_axles_m(robot: &RobotParams) -> (f64, f64, f64) {
+    let c = &robot.cart;
+    let handle_y = c.handle_height_m;
     let axle_y = c.wheel_radius_m - handle_y;
     let rear = c.handle_behind_rear_axle_m;
     let front = rear + c.wheelbase_m;
+    (rear, front, axle_y)
+}
+
+/// Insert the cart frame with its origin on the handle axis at `handle_x_m`.
+fn insert_cart_frame(
+    world: &mut PhysicsWorld,
+    robot: &RobotParams,
+    handle_x_m: f64,
+) -> RigidBodyHandle {
+    let c = &robot.cart;
+    let handle_y = c.handle_height_m;
+    // Cart frame, its origin on the handle axis: handle, bars down to the axles, the corner
+    // masses on the axles (low, so the cart does not pitch).
+    let (rear, front, axle_y) = cart_axles_m(robot);
     let frame_com = ((rear + front) / 2.0, axle_y / 2.0);
     let mass = c.frame_mass_kg + 2.0 * c.corner_mass_kg;
     let com = (
@@ -395,11 +516,24 @@ pub fn build(
     let frame_size2 = c.wheelbase_m.powi(2) + axle_y.powi(2);
     let inertia = c.frame_mass_kg * (frame_size2 / 12.0 + d2(frame_com))
         + c.corner_mass_kg * (d2((rear, axle_y)) + d2((front, axle_y)));
-    let cart = body(&mut world, handle_x, handle_y, 0.0, com, mass, inertia);
-    let handle = if sim.imperfections.handle_stiffness_n_per_m > 0.0 {
+    body(world, handle_x_m, handle_y, 0.0, com, mass, inertia)
+}
+
+/// The body the hand holds: with compliant bars a small handle body sprung to the cart
+/// frame (inserted here, then its spring joint), else the cart frame itself.
+fn insert_handle(
+    world: &mut PhysicsWorld,
+    robot: &RobotParams,
+    sim: &SimParams,
+    cart: RigidBodyHandle,
+    handle_x_m: f64,
+) -> RigidBodyHandle {
+    let handle_y = robot.cart.handle_height_m;
+    let m_arm = robot.arm.mass_kg;
+    if sim.imperfections.handle_stiffness_n_per_m > 0.0 {
         let handle = body(
-            &mut world,
-            handle_x,
+            world,
+            handle_x_m,
             handle_y,
             0.0,
             (0.0, 0.0),
@@ -421,17 +555,31 @@ pub fn build(
         handle
     } else {
         cart
-    };
-    let hand_joint = revolute(&mut world, arm, handle, (0.0, -arm_len), None);
+    }
+}
 
+/// Insert the rear, then the front wheel of the cart whose handle is at `handle_x_m`: each
+/// wheel's body, collider and axle joint. `placeholder` only fills the collider array before
+/// it is written.
+fn insert_wheels(
+    world: &mut PhysicsWorld,
+    robot: &RobotParams,
+    sim: &SimParams,
+    cart: RigidBodyHandle,
+    handle_x_m: f64,
+    wheel_group: InteractionGroups,
+    placeholder: ColliderHandle,
+) -> ([RigidBodyHandle; 2], [ColliderHandle; 2]) {
+    let c = &robot.cart;
+    let (rear, front, axle_y) = cart_axles_m(robot);
     let mut wheels = [cart; 2];
-    let mut wheel_colliders = [ground_colliders[0]; 2];
+    let mut wheel_colliders = [placeholder; 2];
     for (i, axle_x) in [rear, front].into_iter().enumerate() {
         let m = c.wheel_mass_kg;
         let r = c.wheel_radius_m;
         let wheel = body(
-            &mut world,
-            handle_x + axle_x,
+            world,
+            handle_x_m + axle_x,
             c.wheel_radius_m,
             0.0,
             (0.0, 0.0),
@@ -446,39 +594,39 @@ pub fn build(
                 .collision_groups(wheel_group),
             Some(wheel),
         );
-        // The axle's viscous rolling resistance as a rapier velocity motor with target speed
-        // zero and damping `axle_friction` (force-based, so in N m s/rad): the torque
-        // -c (w_wheel - w_frame), solved implicitly with the joint and set once here, so
-        // the physics step needs no code (and no per-step body writes) for it. Only when
-        // there is friction: a zero damping is not "no motor" to rapier but a rigid
-        // velocity lock (its softness is 1/damping, taken as zero), which stops the wheels.
-        let mut axle = RevoluteJointBuilder::new()
-            .local_anchor1(v(axle_x, axle_y))
-            .local_anchor2(v(0.0, 0.0))
-            .contacts_enabled(false);
-        if c.axle_friction_n_m_s_per_rad > 0.0 {
-            axle = axle
-                .motor_model(MotorModel::ForceBased)
-                .motor_velocity(0.0, c.axle_friction_n_m_s_per_rad as f32);
-        }
-        world.insert_impulse_joint(cart, wheel, axle);
+        insert_axle(world, robot, cart, wheel, axle_x, axle_y);
         wheels[i] = wheel;
     }
+    (wheels, wheel_colliders)
+}
 
-    let model = Model {
-        ground_colliders,
-        torso,
-        legs: [legs[0], legs[1]],
-        arm,
-        handle,
-        cart,
-        wheels,
-        wheel_colliders,
-        hand_joint,
-        joint_bodies,
-        leg_lengths_m: leg_lengths,
-    };
-    (world, model)
+/// Insert the revolute joint of a wheel's axle at (`axle_x`, `axle_y`) m in the cart frame,
+/// with the axle's viscous rolling resistance.
+fn insert_axle(
+    world: &mut PhysicsWorld,
+    robot: &RobotParams,
+    cart: RigidBodyHandle,
+    wheel: RigidBodyHandle,
+    axle_x: f64,
+    axle_y: f64,
+) {
+    let c = &robot.cart;
+    // The axle's viscous rolling resistance as a rapier velocity motor with target speed
+    // zero and damping `axle_friction` (force-based, so in N m s/rad): the torque
+    // -c (w_wheel - w_frame), solved implicitly with the joint and set once here, so
+    // the physics step needs no code (and no per-step body writes) for it. Only when
+    // there is friction: a zero damping is not "no motor" to rapier but a rigid
+    // velocity lock (its softness is 1/damping, taken as zero), which stops the wheels.
+    let mut axle = RevoluteJointBuilder::new()
+        .local_anchor1(v(axle_x, axle_y))
+        .local_anchor2(v(0.0, 0.0))
+        .contacts_enabled(false);
+    if c.axle_friction_n_m_s_per_rad > 0.0 {
+        axle = axle
+            .motor_model(MotorModel::ForceBased)
+            .motor_velocity(0.0, c.axle_friction_n_m_s_per_rad as f32);
+    }
+    world.insert_impulse_joint(cart, wheel, axle);
 }
 
 /// The standing joint targets for a torso tilt: legs vertical, feet flat.

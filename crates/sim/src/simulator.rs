@@ -24,7 +24,7 @@
 
 use crate::ledger::{Ledger, PhysicsSummary, WeightBalance};
 use crate::model::{self, Model, StandingPose};
-use crate::motor::{motor_output, Pid, WindingHeat};
+use crate::motor::{motor_output, MotorOutput, Pid, WindingHeat};
 use biped_robot::kinematics::{angle_from_count, count_from_angle, FootPose};
 use biped_robot::params::{AmplifierParams, MotorParams, RobotParams};
 use biped_robot::sim_params::SimParams;
@@ -330,6 +330,30 @@ impl Simulator {
 
     /// Advance one physics step: PID (at its rate), motors, rapier.
     pub fn physics_step(&mut self) {
+        self.take_due_targets();
+        let dt = self.sim.physics_dt_s;
+        let (angle, angvel) = self.chain_angles_and_speeds();
+        if self.physics_steps.is_multiple_of(self.pid_every) {
+            self.update_pids(&angle, dt);
+        }
+        let body_torque_nm = self.motor_body_torques_nm(&angvel, dt);
+        // rapier keeps torques until reset: replace each powered body's torque with this step's.
+        for (&h, &torque_nm) in self.chain.bodies.iter().zip(&body_torque_nm) {
+            let b = &mut self.world.bodies[h];
+            b.reset_torques(false);
+            b.add_torque(torque_nm as f32, false);
+        }
+        self.apply_due_pushes();
+        self.cart_side_momentum_before = self.cart_side_momentum();
+        self.world.step();
+        self.physics_steps += 1;
+        self.ledger.sim_s += dt;
+        self.account_contacts();
+        self.note_divergence();
+    }
+
+    /// Make every delayed target whose step has come the PID loops' target.
+    fn take_due_targets(&mut self) {
         while let Some(&(due, targets)) = self.pending.front() {
             if due > self.physics_steps {
                 break;
@@ -337,7 +361,10 @@ impl Simulator {
             self.targets_rad = targets;
             self.pending.pop_front();
         }
-        let dt = self.sim.physics_dt_s;
+    }
+
+    /// Angle (rad) and angular speed (rad/s) of every powered body, in chain order.
+    fn chain_angles_and_speeds(&self) -> ([f64; CHAIN_BODIES], [f64; CHAIN_BODIES]) {
         // One read of every powered body: its angle (an atan2, so worth doing once) and speed.
         let mut angle = [0.0f64; CHAIN_BODIES];
         let mut angvel = [0.0f64; CHAIN_BODIES];
@@ -346,17 +373,30 @@ impl Simulator {
             angle[k] = b.rotation().angle() as f64;
             angvel[k] = b.angvel() as f64;
         }
-        if self.physics_steps.is_multiple_of(self.pid_every) {
-            let cpr = self.robot.encoder_counts_per_rev;
-            let pid_dt = self.pid_every as f64 * dt;
-            for (i, &(p, c)) in CHAIN_JOINTS.iter().enumerate() {
-                // The PID reads the joint-axle encoder, quantised like every reading.
-                let measured =
-                    angle_from_count(count_from_angle(wrap(angle[c] - angle[p]), cpr), cpr);
-                self.voltages_v[i] =
-                    self.pids[i].update(self.targets_rad[i], measured, pid_dt, self.saturation[i]);
-            }
+        (angle, angvel)
+    }
+
+    /// One update of every joint's PID loop from its quantised encoder reading, given the
+    /// powered bodies' angles (rad) and the physics step `dt` (s).
+    fn update_pids(&mut self, angle: &[f64; CHAIN_BODIES], dt: f64) {
+        let cpr = self.robot.encoder_counts_per_rev;
+        let pid_dt = self.pid_every as f64 * dt;
+        for (i, &(p, c)) in CHAIN_JOINTS.iter().enumerate() {
+            // The PID reads the joint-axle encoder, quantised like every reading.
+            let measured = angle_from_count(count_from_angle(wrap(angle[c] - angle[p]), cpr), cpr);
+            self.voltages_v[i] =
+                self.pids[i].update(self.targets_rad[i], measured, pid_dt, self.saturation[i]);
         }
+    }
+
+    /// Run every motor for one physics step of `dt` (s) at the joints' speeds from the
+    /// powered bodies' `angvel` (rad/s): update saturation, winding heat, currents, energy and
+    /// the ledger, and return the net torque on each powered body, N m.
+    fn motor_body_torques_nm(
+        &mut self,
+        angvel: &[f64; CHAIN_BODIES],
+        dt: f64,
+    ) -> [f64; CHAIN_BODIES] {
         let backlash_rad = self.sim.imperfections.backlash_rad;
         // Net torque on each powered body: a joint's torque acts on its distal link and the
         // reaction on its proximal one.
@@ -375,31 +415,8 @@ impl Simulator {
             ledger.peak_current_a = ledger.peak_current_a.max(out.current_a.abs());
             ledger.current_sq_integral_a2_s[i] += out.current_a * out.current_a * dt;
             ledger.winding_heat_j += out.current_a * out.current_a * motor.resistance_ohm * dt;
-            let mut torque_nm = out.joint_torque_nm;
-            if backlash_rad > 0.0 {
-                // The motor's own drive, friction aside: it alone crosses the gap.
-                let friction = out.joint_torque_nm
-                    - motor.gear_ratio * motor.torque_constant_nm_per_a * out.current_a;
-                let drive = out.joint_torque_nm - friction;
-                let b = &mut self.backlash[i];
-                let sign = drive.signum();
-                if drive.abs() > 1e-9 && sign != b.engaged_sign {
-                    b.gap_left_rad = if b.engaged_sign == 0.0 {
-                        backlash_rad / 2.0
-                    } else {
-                        backlash_rad
-                    };
-                    b.engaged_sign = sign;
-                    b.rotor_speed_rad_s = 0.0;
-                }
-                if b.gap_left_rad > 0.0 {
-                    let reflected =
-                        (motor.rotor_inertia_kg_m2 * motor.gear_ratio.powi(2)).max(1e-9);
-                    b.rotor_speed_rad_s += drive / reflected * dt;
-                    b.gap_left_rad -= b.rotor_speed_rad_s.abs() * dt;
-                    torque_nm = friction;
-                }
-            }
+            let torque_nm =
+                torque_through_backlash(&mut self.backlash[i], motor, &out, backlash_rad, dt);
             self.currents_a[i] = out.current_a;
             self.energy_j += out.power_w * dt;
             self.ledger.electrical_energy_j += out.power_w * dt;
@@ -412,12 +429,11 @@ impl Simulator {
         if folded {
             self.ledger.folded_back_s += dt;
         }
-        // rapier keeps torques until reset: replace each powered body's torque with this step's.
-        for (&h, &torque_nm) in self.chain.bodies.iter().zip(&body_torque_nm) {
-            let b = &mut self.world.bodies[h];
-            b.reset_torques(false);
-            b.add_torque(torque_nm as f32, false);
-        }
+        body_torque_nm
+    }
+
+    /// Apply to the torso every push due at or before this step's start.
+    fn apply_due_pushes(&mut self) {
         // A push due at or before this step's start is applied to the torso now.
         let now_s = self.time_s();
         while let Some(push) = self.sim.world.pushes.get(self.next_push) {
@@ -429,11 +445,11 @@ impl Simulator {
             self.next_push += 1;
             self.ledger.pushes_applied += 1;
         }
-        self.cart_side_momentum_before = self.cart_side_momentum();
-        self.world.step();
-        self.physics_steps += 1;
-        self.ledger.sim_s += dt;
-        self.account_contacts();
+    }
+
+    /// Record the first sign that the simulation diverged: bodies rapier quarantined, or a
+    /// torso position that is not finite.
+    fn note_divergence(&mut self) {
         if self.diverged.is_none() {
             if !self.world.quarantine().is_empty() {
                 self.diverged = Some(format!(
@@ -448,6 +464,42 @@ impl Simulator {
             }
         }
     }
+}
+
+/// The joint torque, N m, that a motor's output passes through a gear with `backlash_rad` of
+/// free play: while the gear crosses its gap (after the drive changes sign) only the friction,
+/// else all of it. `b` is the joint's backlash state, advanced by the step `dt` (s).
+fn torque_through_backlash(
+    b: &mut Backlash,
+    motor: &MotorParams,
+    out: &MotorOutput,
+    backlash_rad: f64,
+    dt: f64,
+) -> f64 {
+    let mut torque_nm = out.joint_torque_nm;
+    if backlash_rad > 0.0 {
+        // The motor's own drive, friction aside: it alone crosses the gap.
+        let friction =
+            out.joint_torque_nm - motor.gear_ratio * motor.torque_constant_nm_per_a * out.current_a;
+        let drive = out.joint_torque_nm - friction;
+        let sign = drive.signum();
+        if drive.abs() > 1e-9 && sign != b.engaged_sign {
+            b.gap_left_rad = if b.engaged_sign == 0.0 {
+                backlash_rad / 2.0
+            } else {
+                backlash_rad
+            };
+            b.engaged_sign = sign;
+            b.rotor_speed_rad_s = 0.0;
+        }
+        if b.gap_left_rad > 0.0 {
+            let reflected = (motor.rotor_inertia_kg_m2 * motor.gear_ratio.powi(2)).max(1e-9);
+            b.rotor_speed_rad_s += drive / reflected * dt;
+            b.gap_left_rad -= b.rotor_speed_rad_s.abs() * dt;
+            torque_nm = friction;
+        }
+    }
+    torque_nm
 }
 
 impl Simulator {
