@@ -535,3 +535,226 @@ impl Controller {
         Ok(())
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use biped_robot::ENCODERS;
+    use std::cell::Cell;
+    use std::rc::Rc;
+
+    /// A guardian with a fixed proposal and a fixed critique, counting its eq. (1) updates:
+    /// the controller seen on its own, without any real constraint.
+    struct Fixed {
+        role: GuardianRole,
+        proposal: Option<Proposal>,
+        critique: Option<f64>,
+        learned: Rc<Cell<u32>>,
+    }
+
+    impl Fixed {
+        fn new(role: GuardianRole, proposal: Option<Proposal>, critique: Option<f64>) -> Fixed {
+            Fixed {
+                role,
+                proposal,
+                critique,
+                learned: Rc::new(Cell::new(0)),
+            }
+        }
+    }
+
+    impl Guardian for Fixed {
+        fn name(&self) -> &'static str {
+            "fixed"
+        }
+        fn role(&self) -> GuardianRole {
+            self.role
+        }
+        fn act(&mut self, _ctx: &StepContext) -> Result<Option<Proposal>, ControlError> {
+            Ok(self.proposal)
+        }
+        fn acting(&self) -> bool {
+            self.proposal.is_some()
+        }
+        fn critique(
+            &mut self,
+            _ctx: &StepContext,
+            _failure: Option<FailureReason>,
+        ) -> Result<Option<f64>, ControlError> {
+            Ok(self.critique)
+        }
+        fn learn(
+            &mut self,
+            _applied_rad: &[f64; LEG_JOINTS],
+            _r_hat: f64,
+        ) -> Result<(), ControlError> {
+            self.learned.set(self.learned.get() + 1);
+            Ok(())
+        }
+    }
+
+    const PAPER_ROLES: [GuardianRole; 4] = [
+        GuardianRole::Posture,
+        GuardianRole::Height,
+        GuardianRole::StepObstacles,
+        GuardianRole::Energy,
+    ];
+
+    /// The paper scenario's controller with its guardians taken out, and sensors of the
+    /// robot standing with every joint at zero.
+    fn bare() -> (Controller, Sensors) {
+        let s = Scenario::paper();
+        let mut c = Controller::new(&s, 1).unwrap();
+        for role in PAPER_ROLES {
+            c.unregister(role).unwrap();
+        }
+        assert!(c.guardians.is_empty());
+        (c, Sensors::from_angles(&s.robot, &[0.0; ENCODERS]))
+    }
+
+    /// One evaluation period (sigma 0) at phase 0.25; its record.
+    fn one_period(c: &mut Controller, sensors: &Sensors) -> StepRecord {
+        c.set_mode(Mode::evaluation());
+        c.begin_episode(sensors, &[0.0; LEG_JOINTS]);
+        c.step(sensors, 0.0, 0.01, 0.25, 0.1).unwrap();
+        *c.last_record().unwrap()
+    }
+
+    #[test]
+    fn the_paper_scenario_registers_its_four_guardians_told_apart_by_role() {
+        let s = Scenario::paper();
+        let mut c = Controller::new(&s, 1).unwrap();
+        let roles: Vec<GuardianRole> = c.guardians.iter().map(|g| g.guardian.role()).collect();
+        assert_eq!(roles, PAPER_ROLES);
+        let weights: Vec<f64> = c.guardians.iter().map(|g| g.critic_weight).collect();
+        assert_eq!(
+            weights,
+            [
+                s.critic.posture,
+                s.critic.height,
+                s.critic.step,
+                s.critic.energy
+            ]
+        );
+        let posture = c.unregister(GuardianRole::Posture).unwrap();
+        assert_eq!(posture.role(), GuardianRole::Posture);
+        assert_eq!(c.guardians.len(), 3);
+        assert!(c.unregister(GuardianRole::Posture).is_none());
+    }
+
+    #[test]
+    fn the_action_averages_the_cpg_with_every_proposal_figure_8() {
+        let (mut c, sensors) = bare();
+        let mut both = Proposal::single(0, 0.3);
+        both.joints_rad[1] = Some(-0.2);
+        c.register(
+            Box::new(Fixed::new(GuardianRole::Other, Some(both), None)),
+            0.0,
+        );
+        c.register(
+            Box::new(Fixed::new(
+                GuardianRole::Other,
+                Some(Proposal::single(0, 0.1)),
+                None,
+            )),
+            0.0,
+        );
+        let r = one_period(&mut c, &sensors);
+        let cpg = r.ctx.cpg_rad;
+        assert!((r.action_rad[0] - (cpg[0] + 0.3 + 0.1) / 3.0).abs() < 1e-12);
+        assert!((r.action_rad[1] - (cpg[1] - 0.2) / 2.0).abs() < 1e-12);
+        for j in 2..LEG_JOINTS {
+            assert!((r.action_rad[j] - cpg[j]).abs() < 1e-12, "joint {j}");
+        }
+    }
+
+    #[test]
+    fn the_total_critic_is_the_weighted_mean_of_the_critiques_figure_10() {
+        let (mut c, sensors) = bare();
+        for (critique, weight) in [(-1.0, 3.0), (0.5, 1.0), (10.0, 0.0)] {
+            c.register(
+                Box::new(Fixed::new(GuardianRole::Other, None, Some(critique))),
+                weight,
+            );
+        }
+        let r = one_period(&mut c, &sensors);
+        // A weight of 0 leaves a critic out of the total.
+        assert!(
+            (r.total_critic - (-3.0 + 0.5) / 4.0).abs() < 1e-12,
+            "{}",
+            r.total_critic
+        );
+    }
+
+    #[test]
+    fn posture_interventions_and_obstacle_hits_are_read_by_role_not_by_name() {
+        let act = Some(Proposal::single(0, 0.1));
+        let (mut c, sensors) = bare();
+        c.register(
+            Box::new(Fixed::new(GuardianRole::Other, act, Some(-1.0))),
+            1.0,
+        );
+        let r = one_period(&mut c, &sensors);
+        assert!(!r.posture_acting && !r.obstacle_hit);
+
+        let (mut c, sensors) = bare();
+        c.register(Box::new(Fixed::new(GuardianRole::Posture, act, None)), 0.0);
+        c.register(
+            Box::new(Fixed::new(GuardianRole::StepObstacles, None, Some(-0.5))),
+            1.0,
+        );
+        let r = one_period(&mut c, &sensors);
+        assert!(r.posture_acting && r.obstacle_hit);
+    }
+
+    #[test]
+    fn in_evaluation_nothing_learns_and_in_learning_an_acting_guardian_does() {
+        let (mut c, sensors) = bare();
+        let guardian = Fixed::new(
+            GuardianRole::Other,
+            Some(Proposal::single(0, 0.1)),
+            Some(-0.2),
+        );
+        let learned = guardian.learned.clone();
+        c.register(Box::new(guardian), 1.0);
+        let weights = c.cpg.cmac.weights().to_vec();
+        c.set_mode(Mode::evaluation());
+        c.begin_episode(&sensors, &[0.0; LEG_JOINTS]);
+        for i in 1..=20 {
+            c.step(&sensors, 0.0, i as f64 * 0.01, i as f64 * 0.01, 0.1)
+                .unwrap();
+        }
+        assert_eq!(learned.get(), 0);
+        assert_eq!(c.cpg.cmac.weights(), &weights[..]);
+
+        c.set_mode(Mode::learning());
+        c.begin_episode(&sensors, &[0.0; LEG_JOINTS]);
+        for i in 1..=20 {
+            c.step(&sensors, 0.0, i as f64 * 0.01, i as f64 * 0.01, 0.1)
+                .unwrap();
+        }
+        // Every period after the first learns from the previous action.
+        assert_eq!(learned.get(), 19);
+    }
+
+    #[test]
+    fn a_saved_state_loads_back_and_a_differently_sized_cpg_is_refused() {
+        let s = Scenario::paper();
+        let mut a = Controller::new(&s, 1).unwrap();
+        let sensors = Sensors::from_angles(&s.robot, &[0.0; ENCODERS]);
+        a.begin_episode(&sensors, &[0.0; LEG_JOINTS]);
+        for i in 1..=10 {
+            a.step(&sensors, 0.0, i as f64 * 0.01, i as f64 * 0.01, 0.1)
+                .unwrap();
+        }
+        let saved = a.save();
+        let mut b = Controller::new(&s, 2).unwrap();
+        b.load(&saved).unwrap();
+        assert_eq!(b.save(), saved);
+
+        let mut other = s.clone();
+        other.cpg.size.resolutions[0] += 2;
+        let mut c = Controller::new(&other, 1).unwrap();
+        assert!(matches!(c.load(&saved), Err(ControlError::Checkpoint(_))));
+    }
+}
