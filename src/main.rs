@@ -45,14 +45,28 @@ fn run(cli: cli::Cli) -> anyhow::Result<ExitCode> {
     match cli.command {
         Command::Sim(args) => commands::sim::run(args, quiet),
         Command::Pretrain(args) => commands::pretrain::run(args, quiet),
+        // On a robot (`--hw PORT`, section 4.3) or in simulation.
+        Command::Learn(args) if args.hw.is_some() => commands::learn_hw::run(args, quiet),
         Command::Learn(args) => commands::learn::run(args, quiet),
+        Command::Eval(args) if args.hw.is_some() => commands::learn_hw::eval(args, quiet),
         Command::Eval(args) => commands::eval::run(args, quiet),
         Command::Figures(args) => commands::figures::run(args, quiet),
         Command::Emulate(args) => commands::emulate::run(args, quiet),
         Command::Ablate(args) => commands::ablate::run(args, quiet),
         Command::Bench(args) => commands::bench::run(args, quiet),
         Command::Robustness(args) => commands::robustness::run(args, quiet),
-        Command::Merge(args) => commands::merge::run(args),
+        // One entry per sweep command: the `Plan` its partial tables hold.
+        Command::Merge(args) => commands::merge::run(
+            args,
+            &[
+                ("bench", sweep::merge::<commands::bench::BenchPlan>),
+                ("ablate", sweep::merge::<commands::ablate::AblatePlan>),
+                (
+                    "robustness",
+                    sweep::merge::<commands::robustness::RobustnessPlan>,
+                ),
+            ],
+        ),
         Command::Scenario(args) => commands::scenario::run(args),
     }
 }

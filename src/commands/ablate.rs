@@ -290,7 +290,7 @@ fn write_comparison(
 }
 
 pub fn run(args: AblateArgs, quiet: bool) -> Result<ExitCode> {
-    let (base, seed) = super::scenario_and_seed(&args.common)?;
+    let (base, seed) = super::shared::scenario_and_seed(&args.common)?;
     let names: Vec<String> = if args.variants.is_empty() {
         VARIANTS.iter().map(|s| s.to_string()).collect()
     } else {

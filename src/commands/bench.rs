@@ -127,7 +127,7 @@ impl Plan for BenchPlan {
 }
 
 pub fn run(args: BenchArgs, quiet: bool) -> Result<ExitCode> {
-    let (mut scenario, seed) = super::scenario_and_seed(&args.common)?;
+    let (mut scenario, seed) = super::shared::scenario_and_seed(&args.common)?;
     if let Some(h) = args.outcome.continue_sim_hours {
         scenario.learning.continue_sim_hours = h;
     }

@@ -21,18 +21,20 @@
 //! CMAC's teaching architecture), not data, so there is none. Every random draw comes from
 //! the seed, and nothing reads the wall clock, so the same seed gives the same CSV bytes.
 
-use super::eval::{checkpoint_controller, checkpoint_schedule, RecordingSim};
+use super::shared::{pretrain_in_sim, scenario_and_seed, sim_worlds};
 use crate::cli::FiguresArgs;
 use crate::output::OutDir;
 use anyhow::{bail, Result};
 use biped_control::checkpoint::{Checkpoint, Stage};
-use biped_control::episode::run_episode;
 use biped_control::learning::{self, Flow, Progress};
-use biped_control::{Controller, Scenario, StepRecord};
+use biped_control::{Controller, Scenario};
+use biped_eval::{
+    checkpoint_controller, checkpoint_schedule, learned_command_figures, learning_figures,
+    walk_recorded, weight_n, RecordingSim, PLOT_WINDOW_S,
+};
 use biped_hw::{Emulator, EmulatorLink, EmulatorOptions, SerialOptions, SerialRobot};
 use biped_report::{Panel, PlotSpec, Table};
 use biped_robot::Stoppable;
-use biped_sim::gait::measure_gait;
 use biped_sim::Simulator;
 use std::fmt::Write as _;
 use std::process::ExitCode;
@@ -42,9 +44,6 @@ use std::time::Instant;
 pub const DATA_FIGURES: [u32; 16] = [
     11, 13, 14, 15, 16, 17, 18, 19, 20, 21, 22, 23, 24, 25, 26, 27,
 ];
-
-/// The walk figures' plots show this first stretch (the paper's Figures 22 and 23 show 18 s).
-const PLOT_WINDOW_S: f64 = 18.0;
 
 /// The paper's caption of each figure, and what its text says the figure shows (short
 /// quotations of Benbrahim & Franklin 1997).
@@ -126,9 +125,10 @@ fn wanted(only: &Option<Vec<u32>>) -> Result<Vec<u32>> {
     Ok(list)
 }
 
+/// `biped figures`.
 pub fn run(args: FiguresArgs, quiet: bool) -> Result<ExitCode> {
     let wanted = wanted(&args.only)?;
-    let (scenario, seed) = super::scenario_and_seed(&args.common)?;
+    let (scenario, seed) = scenario_and_seed(&args.common)?;
     let out = OutDir::prepare(
         args.common.out.as_deref(),
         "figures",
@@ -142,90 +142,43 @@ pub fn run(args: FiguresArgs, quiet: bool) -> Result<ExitCode> {
     let need_eval = want(&[15, 16, 17, 18, 19, 20, 21, 22, 23]);
     let need_hw = want(&[14]);
     let need_learn = need_eval || need_hw || want(&[13, 24]);
-    let mut stages = vec!["algorithm figures (11, 25-27)"];
+    let mut names = vec!["algorithm figures (11, 25-27)"];
     if need_learn {
-        stages.extend(["pre-training", "learning in simulation"]);
+        names.extend(["pre-training", "learning in simulation"]);
     }
     if need_eval {
-        stages.push("evaluation walk");
+        names.push("evaluation walk");
     }
     if need_hw {
-        stages.push("hardware phase on the emulated robot");
+        names.push("hardware phase on the emulated robot");
     }
     let pb = crate::progress::bar(
-        stages.len() as u64,
+        names.len() as u64,
         "figures [{bar:20}] {pos}/{len} {msg} {elapsed}",
         quiet,
     );
     let started = Instant::now();
-    let mut made: Vec<Made> = Vec::new();
-    let mut timings: Vec<(&str, f64)> = Vec::new();
-    let mut stage = 0;
-    let mut begin = |pb: &indicatif::ProgressBar, what: &str| -> Result<Instant> {
-        if crate::signal::stop_requested() {
-            return Err(interrupted(&out));
-        }
-        pb.set_position(stage);
-        pb.set_message(what.to_string());
-        stage += 1;
-        Ok(Instant::now())
+    let mut stages = Stages {
+        out: &out,
+        wanted: &wanted,
+        pb,
+        stage: 0,
+        made: Vec::new(),
+        timings: Vec::new(),
     };
-    let keep = |m: Made, made: &mut Vec<Made>| -> Result<()> {
-        if wanted.contains(&m.number) {
-            out.figure_window(&format!("fig{}", m.number), &m.table, &m.spec, m.x_max)?;
-            made.push(m);
-        }
-        Ok(())
-    };
-
-    let t = begin(&pb, stages[0])?;
+    let t = stages.begin(names[0])?;
     for m in algorithm_figures(&scenario, seed)? {
-        keep(m, &mut made)?;
+        stages.keep(m)?;
     }
-    timings.push((stages[0], t.elapsed().as_secs_f64()));
-
+    stages.timings.push((names[0], t.elapsed().as_secs_f64()));
     if need_learn {
-        let t = begin(&pb, "pre-training")?;
-        let (pretrained, _) = super::pretrain::pretrain_in_sim(&scenario, seed, true)?;
-        timings.push(("pre-training", t.elapsed().as_secs_f64()));
-
-        let t = begin(&pb, "learning in simulation")?;
-        let (learned, progress) = learn_in_sim(&scenario, seed, &pretrained, &pb)?;
-        let n_avg = scenario.learning.average_episodes;
-        let [(_, curve, curve_spec), (_, posture, posture_spec)] =
-            super::learn::learning_figures(&progress, n_avg, false)?;
-        keep(
-            Made::new(
-                13,
-                curve.clone(),
-                curve_spec,
-                fig13_ours(&curve, &progress, &scenario),
-            ),
-            &mut made,
-        )?;
-        keep(
-            Made::new(24, posture.clone(), posture_spec, fig24_ours(&posture)?),
-            &mut made,
-        )?;
-        timings.push(("learning in simulation", t.elapsed().as_secs_f64()));
-
-        if need_eval {
-            let t = begin(&pb, "evaluation walk")?;
-            for m in walk_figures(&learned, &pretrained)? {
-                keep(m, &mut made)?;
-            }
-            timings.push(("evaluation walk", t.elapsed().as_secs_f64()));
-        }
-        if need_hw {
-            let t = begin(&pb, "hardware phase on the emulated robot")?;
-            let (curve, spec, p) = hardware_phase(&learned, seed, &pb)?;
-            let ours = fig14_ours(&curve, &p, &scenario);
-            keep(Made::new(14, curve, spec, ours), &mut made)?;
-            timings.push(("hardware phase", t.elapsed().as_secs_f64()));
-        }
+        learning_stages(&mut stages, &scenario, seed, need_eval, need_hw)?;
     }
-    pb.set_position(stages.len() as u64);
-    pb.finish_and_clear();
+    stages.pb.set_position(names.len() as u64);
+    stages.pb.finish_and_clear();
+    let Stages {
+        mut made, timings, ..
+    } = stages;
     made.sort_by_key(|m| m.number);
     // Figures 19-21 take one gait period from the middle of the walk: a walk that fell
     // sooner has none to give.
@@ -247,6 +200,86 @@ pub fn run(args: FiguresArgs, quiet: bool) -> Result<ExitCode> {
         out.outputs_in()
     );
     Ok(ExitCode::SUCCESS)
+}
+
+/// The run's stages as they go: the progress bar, the figures kept so far (those `--only`
+/// asked for, each written when it is made) and how long each stage took.
+struct Stages<'a> {
+    out: &'a OutDir,
+    wanted: &'a [u32],
+    pb: indicatif::ProgressBar,
+    stage: u64,
+    made: Vec<Made>,
+    timings: Vec<(&'static str, f64)>,
+}
+
+impl Stages<'_> {
+    /// Start the stage `what` (unless a signal asked to stop): when it started.
+    fn begin(&mut self, what: &str) -> Result<Instant> {
+        if crate::signal::stop_requested() {
+            return Err(interrupted(self.out));
+        }
+        self.pb.set_position(self.stage);
+        self.pb.set_message(what.to_string());
+        self.stage += 1;
+        Ok(Instant::now())
+    }
+
+    /// Write and keep `m` if it was asked for.
+    fn keep(&mut self, m: Made) -> Result<()> {
+        if self.wanted.contains(&m.number) {
+            self.out
+                .figure_window(&format!("fig{}", m.number), &m.table, &m.spec, m.x_max)?;
+            self.made.push(m);
+        }
+        Ok(())
+    }
+}
+
+/// The stages after the algorithm figures: pre-training, learning in simulation (Figures 13
+/// and 24), and, if asked for, the evaluation walk (15-23) and the hardware phase on the
+/// emulated robot (14).
+fn learning_stages(
+    run: &mut Stages,
+    scenario: &Scenario,
+    seed: u64,
+    need_eval: bool,
+    need_hw: bool,
+) -> Result<()> {
+    let t = run.begin("pre-training")?;
+    let (pretrained, _) = pretrain_in_sim(scenario, seed, true)?;
+    run.timings
+        .push(("pre-training", t.elapsed().as_secs_f64()));
+
+    let t = run.begin("learning in simulation")?;
+    let (learned, progress) = learn_in_sim(scenario, seed, &pretrained, &run.pb)?;
+    let n_avg = scenario.learning.average_episodes;
+    let [(_, curve, curve_spec), (_, posture, posture_spec)] =
+        learning_figures(&progress, n_avg, false)?;
+    let ours = fig13_ours(&curve, &progress, scenario);
+    run.keep(Made::new(13, curve, curve_spec, ours))?;
+    let ours = fig24_ours(&posture)?;
+    run.keep(Made::new(24, posture, posture_spec, ours))?;
+    run.timings
+        .push(("learning in simulation", t.elapsed().as_secs_f64()));
+
+    if need_eval {
+        let t = run.begin("evaluation walk")?;
+        for m in walk_figures(&learned, &pretrained)? {
+            run.keep(m)?;
+        }
+        run.timings
+            .push(("evaluation walk", t.elapsed().as_secs_f64()));
+    }
+    if need_hw {
+        let t = run.begin("hardware phase on the emulated robot")?;
+        let (curve, spec, p) = hardware_phase(&learned, seed, &run.pb)?;
+        let ours = fig14_ours(&curve, &p, scenario);
+        run.keep(Made::new(14, curve, spec, ours))?;
+        run.timings
+            .push(("hardware phase", t.elapsed().as_secs_f64()));
+    }
+    Ok(())
 }
 
 fn interrupted(out: &OutDir) -> anyhow::Error {
@@ -281,8 +314,12 @@ fn min(v: &[f64]) -> f64 {
 
 /// Figures 11 and 25-27, which need no learning run.
 fn algorithm_figures(scenario: &Scenario, seed: u64) -> Result<Vec<Made>> {
-    let mut made = Vec::new();
-    let (t11, s11) = super::pretrain::fig11(scenario)?;
+    Ok(vec![fig11(scenario)?, fig25()?, fig26(seed)?, fig27()?])
+}
+
+/// Figure 11: the ideal foot positions of the scenario's gait (section 4.1).
+fn fig11(scenario: &Scenario) -> Result<Made> {
+    let (t11, s11) = biped_eval::pretraining::fig11(scenario)?;
     let g = &scenario.gait;
     let rx = column(&t11, "right_x_m");
     let ry = column(&t11, "right_y_m");
@@ -294,8 +331,11 @@ fn algorithm_figures(scenario: &Scenario, seed: u64) -> Result<Vec<Made>> {
         g.step_height_m,
         g.period_s / 2.0
     );
-    made.push(Made::new(11, t11, s11, ours));
+    Ok(Made::new(11, t11, s11, ours))
+}
 
+/// Figure 25: the self-scaling reinforcement for three ranges (the appendix, eq. 9).
+fn fig25() -> Result<Made> {
     let (cols, rows) = biped_learn::figures::fig25();
     let t25 = Table::new(cols, rows)?;
     let eps: Vec<String> = t25.columns[1..]
@@ -321,8 +361,11 @@ fn algorithm_figures(scenario: &Scenario, seed: u64) -> Result<Vec<Made>> {
         "each curve runs from epsilon - 1 to 1 - epsilon over its own [rmin, rmax]; epsilon for rmax - rmin = {}: it grows as the range shrinks, as the paper says.",
         eps.join(", ")
     );
-    made.push(Made::new(25, t25, spec, ours));
+    Ok(Made::new(25, t25, spec, ours))
+}
 
+/// Figure 26: SSR's rmax and rmin converging (the appendix, eqs. 10-13).
+fn fig26(seed: u64) -> Result<Made> {
     let (cols, rows) = biped_learn::figures::fig26(2000, seed);
     let t26 = Table::new(cols, rows)?;
     let (hi, lo, r) = (
@@ -351,8 +394,11 @@ fn algorithm_figures(scenario: &Scenario, seed: u64) -> Result<Vec<Made>> {
         mean(&range[range.len() - tenth..]),
         outside
     );
-    made.push(Made::new(26, t26, spec, ours));
+    Ok(Made::new(26, t26, spec, ours))
+}
 
+/// Figure 27(b): a three-layer CMAC's output (appendix 7.1).
+fn fig27() -> Result<Made> {
     let (cols, rows) = biped_learn::figures::fig27();
     let t27 = Table::new(cols, rows)?;
     let mut levels: Vec<i64> = Vec::new();
@@ -375,8 +421,7 @@ fn algorithm_figures(scenario: &Scenario, seed: u64) -> Result<Vec<Made>> {
             .collect::<Vec<_>>()
             .join(", ")
     );
-    made.push(Made::new(27, t27, spec, ours));
-    Ok(made)
+    Ok(Made::new(27, t27, spec, ours))
 }
 
 /// Learning in simulation from the pre-trained checkpoint, as `biped learn --sim` runs it
@@ -401,7 +446,7 @@ fn learn_in_sim(
         seed,
         &mut progress,
         max_s,
-        &mut super::outcome::sim_worlds(scenario, seed),
+        &mut sim_worlds(scenario, seed),
         &mut |p, _| {
             pb.set_message(format!(
                 "learning in simulation: {:.3} sim h, {} episodes, average walk {:.1} s",
@@ -445,12 +490,9 @@ fn walk_figures(learned: &Checkpoint, pretrained: &Checkpoint) -> Result<Vec<Mad
     let sim = Simulator::new(scenario.robot.clone(), scenario.sim.clone(), seed)?;
     let mut robot = Stoppable::new(RecordingSim::new(sim, usize::MAX), crate::signal::flag());
     let schedule = checkpoint_schedule(learned, duration_s);
-    let mut records: Vec<StepRecord> = Vec::new();
-    let summary = run_episode(&mut robot, &mut controller, &schedule, seed, &mut |r, _| {
-        records.push(*r)
-    })?;
-    let weight = scenario.robot.robot_mass_kg() * scenario.sim.gravity_m_s2;
-    let gait = measure_gait(&robot.inner().truths, weight, summary.walk_s);
+    let (summary, records) =
+        walk_recorded(&mut robot, &mut controller, &schedule, seed, &mut || {})?;
+    let gait = robot.inner().gait(weight_n(scenario), summary.walk_s);
     let walk = format!(
         "our frozen walk (simulated, learning off, sigma 0) {} after {:.1} s: {} steps of {:.3} m, period {:.2} s, highest step {:.3} m (the paper's hardware: about 0.10 m, 1.2 s, 0.03 m)",
         if summary.failure.is_some() { "fell" } else { "ended" },
@@ -460,8 +502,28 @@ fn walk_figures(learned: &Checkpoint, pretrained: &Checkpoint) -> Result<Vec<Mad
         gait.period_s,
         gait.max_step_height_m
     );
+    let mut made = Vec::new();
+    for f in biped_eval::walk_figures(learned, &records)? {
+        let number: u32 = f.name.trim_start_matches("fig").parse()?;
+        let ours = walk_words(number, &f.table, &walk, schedule.ramp_s, scenario);
+        let mut m = Made::new(number, f.table, f.spec, ours);
+        m.x_max = PLOT_WINDOW_S;
+        made.push(m);
+    }
+    let mut cpg = Controller::new(&pretrained.scenario, pretrained.seed)?;
+    cpg.load(&pretrained.controller)?;
+    for (name, table, spec) in learned_command_figures(scenario, &records, Some(&cpg.cpg))? {
+        let number: u32 = name.trim_start_matches("fig").parse()?;
+        let ours = command_words(number, &table);
+        made.push(Made::new(number, table, spec, ours));
+    }
+    Ok(made)
+}
+
+/// What our Figure `number` (15-18, 22 or 23) shows, from its table `t`: `walk` says how the
+/// frozen walk went, `ramp_s` is the step-length ramp its statistics start after.
+fn walk_words(number: u32, t: &Table, walk: &str, ramp_s: f64, scenario: &Scenario) -> String {
     // Statistics after the step-length ramp, where the walk is at its commanded step.
-    let ramp_s = schedule.ramp_s;
     let after = |t: &Table, name: &str| -> Vec<f64> {
         let x = column(t, name);
         t.rows
@@ -471,137 +533,125 @@ fn walk_figures(learned: &Checkpoint, pretrained: &Checkpoint) -> Result<Vec<Mad
             .map(|(_, v)| v)
             .collect()
     };
-    let mut made = Vec::new();
-    for f in super::eval::walk_figures(learned, &records)? {
-        let number: u32 = f.name.trim_start_matches("fig").parse()?;
-        let t = &f.table;
-        let ours = match number {
-            15 | 16 => {
-                let side = if number == 15 { "right" } else { "left" };
-                let x = after(t, &format!("{side}_x_m"));
-                let y = after(t, &format!("{side}_y_m"));
-                format!(
-                    "{walk}. After the {ramp_s:.1} s ramp the {side} foot's x averages {:+.4} m ({}) and swings {:.3} to {:+.3} m; its y peaks at {:.3} m.",
-                    mean(&x),
-                    if mean(&x) < 0.0 { "below zero: it trails the hip, as the paper's" } else { "above zero: unlike the paper's, it does not trail the hip" },
-                    min(&x),
-                    max(&x),
-                    max(&y)
-                )
-            }
-            17 => {
-                let x = after(t, "right_x_m");
-                let d: Vec<f64> = x.windows(2).map(|w| w[1] - w[0]).collect();
-                let rising = d.iter().filter(|v| **v > 0.0).count() as f64 / d.len().max(1) as f64;
-                let fwd = mean(&d.iter().copied().filter(|v| *v > 0.0).collect::<Vec<_>>());
-                let back = -mean(&d.iter().copied().filter(|v| *v < 0.0).collect::<Vec<_>>());
-                let dt = scenario.robot.control_period_s;
-                format!(
-                    "the right foot's x rises (the foot moves forward) {:.0} % of the time and falls {:.0} %; mean speeds {:.3} m/s forward, {:.3} m/s back ({}).",
-                    100.0 * rising,
-                    100.0 * (1.0 - rising),
-                    fwd / dt,
-                    back / dt,
-                    if fwd > back { "forward faster, as the paper's" } else { "not faster forward, unlike the paper's" }
-                )
-            }
-            18 => {
-                let (r, l) = (after(t, "right_y_m"), after(t, "left_y_m"));
-                format!(
-                    "the highest step of the right foot is {:.4} m, of the left {:.4} m: a {:.0} % difference from a robot whose legs are the same (the simulated robot is symmetric).",
-                    max(&r),
-                    max(&l),
-                    100.0 * (max(&r) - max(&l)).abs() / max(&r).max(max(&l)).max(1e-9)
-                )
-            }
-            22 => {
-                let h = after(t, "body_height_m");
-                format!(
-                    "after the {ramp_s:.1} s step-length ramp the hip height averages {:.4} m and varies between {:.4} and {:.4} m ({:.1} mm peak to peak).",
-                    mean(&h),
-                    min(&h),
-                    max(&h),
-                    1000.0 * (max(&h) - min(&h))
-                )
-            }
-            23 => {
-                let p = column(t, "posture_rad");
-                let th = scenario.posture.threshold_rad;
-                let below = p.iter().filter(|v| **v < -th).count() as f64 / p.len().max(1) as f64;
-                format!(
-                    "the posture averages {:+.4} rad ({}), between {:+.3} and {:+.3} rad; {:.1} % of the control periods are below the -pi/20 = {:.3} rad threshold.",
-                    mean(&p),
-                    if mean(&p) < 0.0 { "leaning forward, as the paper's" } else { "leaning back, unlike the paper's" },
-                    min(&p),
-                    max(&p),
-                    100.0 * below,
-                    -th
-                )
-            }
-            _ => String::new(),
-        };
-        let mut m = Made::new(number, f.table, f.spec, ours);
-        m.x_max = PLOT_WINDOW_S;
-        made.push(m);
+    match number {
+        15 | 16 => {
+            let side = if number == 15 { "right" } else { "left" };
+            let x = after(t, &format!("{side}_x_m"));
+            let y = after(t, &format!("{side}_y_m"));
+            format!(
+                "{walk}. After the {ramp_s:.1} s ramp the {side} foot's x averages {:+.4} m ({}) and swings {:.3} to {:+.3} m; its y peaks at {:.3} m.",
+                mean(&x),
+                if mean(&x) < 0.0 { "below zero: it trails the hip, as the paper's" } else { "above zero: unlike the paper's, it does not trail the hip" },
+                min(&x),
+                max(&x),
+                max(&y)
+            )
+        }
+        17 => {
+            let x = after(t, "right_x_m");
+            let d: Vec<f64> = x.windows(2).map(|w| w[1] - w[0]).collect();
+            let rising = d.iter().filter(|v| **v > 0.0).count() as f64 / d.len().max(1) as f64;
+            let fwd = mean(&d.iter().copied().filter(|v| *v > 0.0).collect::<Vec<_>>());
+            let back = -mean(&d.iter().copied().filter(|v| *v < 0.0).collect::<Vec<_>>());
+            let dt = scenario.robot.control_period_s;
+            format!(
+                "the right foot's x rises (the foot moves forward) {:.0} % of the time and falls {:.0} %; mean speeds {:.3} m/s forward, {:.3} m/s back ({}).",
+                100.0 * rising,
+                100.0 * (1.0 - rising),
+                fwd / dt,
+                back / dt,
+                if fwd > back { "forward faster, as the paper's" } else { "not faster forward, unlike the paper's" }
+            )
+        }
+        18 => {
+            let (r, l) = (after(t, "right_y_m"), after(t, "left_y_m"));
+            format!(
+                "the highest step of the right foot is {:.4} m, of the left {:.4} m: a {:.0} % difference from a robot whose legs are the same (the simulated robot is symmetric).",
+                max(&r),
+                max(&l),
+                100.0 * (max(&r) - max(&l)).abs() / max(&r).max(max(&l)).max(1e-9)
+            )
+        }
+        22 => {
+            let h = after(t, "body_height_m");
+            format!(
+                "after the {ramp_s:.1} s step-length ramp the hip height averages {:.4} m and varies between {:.4} and {:.4} m ({:.1} mm peak to peak).",
+                mean(&h),
+                min(&h),
+                max(&h),
+                1000.0 * (max(&h) - min(&h))
+            )
+        }
+        23 => {
+            let p = column(t, "posture_rad");
+            let th = scenario.posture.threshold_rad;
+            let below = p.iter().filter(|v| **v < -th).count() as f64 / p.len().max(1) as f64;
+            format!(
+                "the posture averages {:+.4} rad ({}), between {:+.3} and {:+.3} rad; {:.1} % of the control periods are below the -pi/20 = {:.3} rad threshold.",
+                mean(&p),
+                if mean(&p) < 0.0 { "leaning forward, as the paper's" } else { "leaning back, unlike the paper's" },
+                min(&p),
+                max(&p),
+                100.0 * below,
+                -th
+            )
+        }
+        _ => String::new(),
     }
-    let mut cpg = Controller::new(&pretrained.scenario, pretrained.seed)?;
-    cpg.load(&pretrained.controller)?;
-    for (name, table, spec) in
-        super::eval::learned_command_figures(scenario, &records, Some(&cpg.cpg))?
-    {
-        let number: u32 = name.trim_start_matches("fig").parse()?;
-        let joint = table.columns[1]
-            .trim_start_matches("ideal_")
-            .trim_end_matches("_rad")
-            .to_string();
-        let ideal = column(&table, &format!("ideal_{joint}_rad"));
-        let learned = column(&table, &format!("learned_{joint}_rad"));
-        let pre = column(&table, &format!("pretrained_cpg_{joint}_rad"));
-        // Total variation over the period: how much a trajectory moves, steps included.
-        let tv = |v: &[f64]| v.windows(2).map(|w| (w[1] - w[0]).abs()).sum::<f64>();
-        let largest_step = |v: &[f64]| {
-            v.windows(2)
-                .map(|w| (w[1] - w[0]).abs())
-                .fold(0.0, f64::max)
-        };
-        let rms = (ideal
-            .iter()
-            .zip(&learned)
-            .map(|(a, b)| (a - b).powi(2))
-            .sum::<f64>()
-            / ideal.len().max(1) as f64)
-            .sqrt();
-        let ours = match number {
-            19 => format!(
-                "over one period from the middle of the walk the learned hip command's largest change between control periods is {:.4} rad (the ideal's {:.4} rad), its total movement {:.3} rad (the ideal's {:.3}); RMS from the ideal {:.4} rad. The pre-trained CPG is drawn too.",
-                largest_step(&learned),
-                largest_step(&ideal),
-                tv(&learned),
-                tv(&ideal),
+}
+
+/// What our Figure `number` (19-21) shows, from its table: the learned command of one joint
+/// over one gait period beside the ideal gait and the pre-trained CPG.
+fn command_words(number: u32, table: &Table) -> String {
+    let joint = table.columns[1]
+        .trim_start_matches("ideal_")
+        .trim_end_matches("_rad")
+        .to_string();
+    let ideal = column(table, &format!("ideal_{joint}_rad"));
+    let learned = column(table, &format!("learned_{joint}_rad"));
+    let pre = column(table, &format!("pretrained_cpg_{joint}_rad"));
+    // Total variation over the period: how much a trajectory moves, steps included.
+    let tv = |v: &[f64]| v.windows(2).map(|w| (w[1] - w[0]).abs()).sum::<f64>();
+    let largest_step = |v: &[f64]| {
+        v.windows(2)
+            .map(|w| (w[1] - w[0]).abs())
+            .fold(0.0, f64::max)
+    };
+    let rms = (ideal
+        .iter()
+        .zip(&learned)
+        .map(|(a, b)| (a - b).powi(2))
+        .sum::<f64>()
+        / ideal.len().max(1) as f64)
+        .sqrt();
+    match number {
+        19 => format!(
+            "over one period from the middle of the walk the learned hip command's largest change between control periods is {:.4} rad (the ideal's {:.4} rad), its total movement {:.3} rad (the ideal's {:.3}); RMS from the ideal {:.4} rad. The pre-trained CPG is drawn too.",
+            largest_step(&learned),
+            largest_step(&ideal),
+            tv(&learned),
+            tv(&ideal),
+            rms
+        ),
+        20 => {
+            let positive = learned.iter().filter(|v| **v > 0.0).count();
+            format!(
+                "the learned knee command's largest value is {:+.3} rad (the ideal's {:+.3}); it is positive in {} of {} control periods; RMS from the ideal {:.4} rad.",
+                max(&learned),
+                max(&ideal),
+                positive,
+                learned.len(),
                 rms
-            ),
-            20 => {
-                let positive = learned.iter().filter(|v| **v > 0.0).count();
-                format!(
-                    "the learned knee command's largest value is {:+.3} rad (the ideal's {:+.3}); it is positive in {} of {} control periods; RMS from the ideal {:.4} rad.",
-                    max(&learned),
-                    max(&ideal),
-                    positive,
-                    learned.len(),
-                    rms
-                )
-            }
-            _ => format!(
-                "the learned ankle command spans {:.3} rad over the period (the ideal {:.3}, the pre-trained CPG {:.3}); RMS from the ideal {:.4} rad.",
-                max(&learned) - min(&learned),
-                max(&ideal) - min(&ideal),
-                max(&pre) - min(&pre),
-                rms
-            ),
-        };
-        made.push(Made::new(number, table, spec, ours));
+            )
+        }
+        _ => format!(
+            "the learned ankle command spans {:.3} rad over the period (the ideal {:.3}, the pre-trained CPG {:.3}); RMS from the ideal {:.4} rad.",
+            max(&learned) - min(&learned),
+            max(&ideal) - min(&ideal),
+            max(&pre) - min(&pre),
+            rms
+        ),
     }
-    Ok(made)
 }
 
 /// The hardware phase on the emulated robot, as `biped learn --hw PORT --from <learned>
@@ -666,7 +716,7 @@ fn hardware_phase(
     }
     result?;
     stopped?;
-    let [(_, curve, spec), _] = super::learn::learning_figures(&progress, n_avg, true)?;
+    let [(_, curve, spec), _] = learning_figures(&progress, n_avg, true)?;
     Ok((curve, spec, progress))
 }
 

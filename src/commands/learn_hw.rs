@@ -7,16 +7,18 @@
 //! SIGTERM or any error it sends torque off first, and only then is the checkpoint written
 //! (exit 130 after a signal).
 
-use super::learn::{load_checkpoint, scenario_for, write_learning_figures};
+use super::shared::{eval_scenario, load_checkpoint, scenario_for, write_learning_figures};
 use crate::cli::{EvalArgs, LearnArgs};
 use crate::output::OutDir;
 use anyhow::{bail, Result};
 use biped_control::checkpoint::{Checkpoint, Stage};
-use biped_control::episode::run_episode;
-use biped_control::learning::{self, Flow};
-use biped_control::{ControlError, Controller};
-use biped_hw::{ConsoleOperator, Pacing, Restart, SerialOptions, SerialRobot};
-use biped_report::{Panel, PlotSpec, Table};
+use biped_control::episode::{EpisodeSummary, Schedule};
+use biped_control::learning::{self, Flow, Progress};
+use biped_control::{ControlError, Controller, Scenario, StepRecord};
+use biped_eval::summary::{average_walk_s, failure_reasons, falls, walk_times_s};
+use biped_eval::walk::robot_walk_figure;
+use biped_eval::{checkpoint_controller, checkpoint_schedule, first_average, walk_recorded};
+use biped_hw::{ConsoleOperator, LinkStats, Pacing, Restart, SerialOptions, SerialRobot};
 use serde_json::json;
 use std::path::Path;
 use std::process::ExitCode;
@@ -54,19 +56,14 @@ fn open(
     )?)
 }
 
+/// `biped learn --hw PORT --from CHECKPOINT`: learning on the robot (section 4.3).
 pub fn run(args: LearnArgs, quiet: bool) -> Result<ExitCode> {
     let port = args.hw.clone().expect("--hw given");
     let Some(from) = &args.from else {
         bail!("--hw needs --from CHECKPOINT: the robot learns from a controller trained in simulation (section 4.3)");
     };
     let checkpoint = load_checkpoint(from)?;
-    // The bang-bang controller on (a checkpoint from the hardware phase has it already).
-    let scenario = scenario_for(&checkpoint, args.common.scenario.as_deref())?;
-    let scenario = if checkpoint.stage == Stage::LearnedHardware {
-        scenario
-    } else {
-        scenario.for_hardware_phase()
-    };
+    let scenario = hardware_scenario(&checkpoint, args.common.scenario.as_deref())?;
     let seed = args.common.seed.unwrap_or(checkpoint.seed);
     let out = OutDir::prepare(
         args.common.out.as_deref(),
@@ -89,17 +86,110 @@ pub fn run(args: LearnArgs, quiet: bool) -> Result<ExitCode> {
     };
     let max_s = args.max_hours.unwrap_or(scenario.learning.max_sim_hours) * 3600.0;
     let n_avg = scenario.learning.average_episodes;
+    let result = learn_on_robot(
+        &mut robot,
+        &mut controller,
+        &scenario,
+        seed,
+        &mut progress,
+        max_s,
+        quiet,
+    );
+    // Torque off before anything else, whatever happened.
+    let stopped = robot.emergency_stop();
+    let stats = robot.stats();
+    let interrupted = crate::signal::stop_requested()
+        || matches!(
+            result,
+            Err(ControlError::Robot(biped_robot::RobotError::Interrupted(_)))
+        );
+    let c = Checkpoint::new(
+        Stage::LearnedHardware,
+        &scenario,
+        seed,
+        controller.save(),
+        progress.clone(),
+        checkpoint.pretrain.clone(),
+    );
+    out.json("checkpoint.json", &c)?;
+    write_learning_figures(&out, &progress, n_avg, true)?;
+    let wall_s = started.elapsed().as_secs_f64();
+    let summary = learn_summary(&port, seed, &progress, n_avg, wall_s, &stats, interrupted);
+    out.json("summary.json", &summary)?;
+    if let Err(e) = result {
+        if !interrupted {
+            return Err(e.into());
+        }
+    }
+    stopped?;
+    if interrupted {
+        return Err(crate::exit::Interrupted {
+            outputs: format!(
+                "torque off; checkpoint saved after {} episodes; {}",
+                progress.episodes,
+                out.outputs_in()
+            ),
+        }
+        .into());
+    }
+    Ok(learn_report(&progress, &out))
+}
+
+/// The scenario the robot learns with: the checkpoint's, or `override_path`'s, with the
+/// bang-bang posture controller on (a checkpoint from the hardware phase has it already).
+fn hardware_scenario(checkpoint: &Checkpoint, override_path: Option<&Path>) -> Result<Scenario> {
+    let scenario = scenario_for(checkpoint, override_path)?;
+    Ok(if checkpoint.stage == Stage::LearnedHardware {
+        scenario
+    } else {
+        scenario.for_hardware_phase()
+    })
+}
+
+/// The one-line result of `learn --hw` on stderr, and the exit code: 0 when it learned.
+fn learn_report(progress: &Progress, out: &OutDir) -> ExitCode {
+    eprintln!(
+        "{} after {:.3} h walking and {:.3} h dead time ({} episodes); {}",
+        if progress.learned {
+            "learned"
+        } else {
+            "not learned"
+        },
+        progress.walking_s / 3600.0,
+        progress.dead_s / 3600.0,
+        progress.episodes,
+        out.outputs_in()
+    );
+    if progress.learned {
+        ExitCode::SUCCESS
+    } else {
+        ExitCode::from(1)
+    }
+}
+
+/// The learning loop on the robot, with a progress bar, until `max_s` of walking, a confirmed
+/// walk, or a signal.
+fn learn_on_robot(
+    robot: &mut SerialRobot,
+    controller: &mut Controller,
+    scenario: &Scenario,
+    seed: u64,
+    progress: &mut Progress,
+    max_s: f64,
+    quiet: bool,
+) -> Result<(), ControlError> {
+    let n_avg = scenario.learning.average_episodes;
     let pb = crate::progress::bar(
         (max_s / 60.0).ceil() as u64,
         "learn --hw [{bar:30}] {msg} {elapsed}",
         quiet,
     );
     let result = learning::learn(
-        &mut robot,
-        &mut controller,
-        &scenario,
+        robot,
+        controller,
+        scenario,
         seed,
-        &mut progress,
+        progress,
         max_s,
         // A real robot is the robot it is (`learn --hw` refuses `learning.randomised`).
         &mut |_, _| Ok(()),
@@ -120,25 +210,20 @@ pub fn run(args: LearnArgs, quiet: bool) -> Result<ExitCode> {
         },
     );
     pb.finish_and_clear();
-    // Torque off before anything else, whatever happened.
-    let stopped = robot.emergency_stop();
-    let stats = robot.stats();
-    let interrupted = crate::signal::stop_requested()
-        || matches!(
-            result,
-            Err(ControlError::Robot(biped_robot::RobotError::Interrupted(_)))
-        );
-    let c = Checkpoint::new(
-        Stage::LearnedHardware,
-        &scenario,
-        seed,
-        controller.save(),
-        progress.clone(),
-        checkpoint.pretrain.clone(),
-    );
-    out.json("checkpoint.json", &c)?;
-    write_learning_figures(&out, &progress, n_avg, true)?;
-    let summary = json!({
+    result
+}
+
+/// `summary.json` of `learn --hw`.
+fn learn_summary(
+    port: &Path,
+    seed: u64,
+    progress: &Progress,
+    n_avg: usize,
+    wall_s: f64,
+    stats: &LinkStats,
+    interrupted: bool,
+) -> serde_json::Value {
+    json!({
         "command": "learn",
         "robot": port.display().to_string(),
         "seed": seed,
@@ -149,55 +234,22 @@ pub fn run(args: LearnArgs, quiet: bool) -> Result<ExitCode> {
         "episodes": progress.episodes,
         "longest_walk_s": progress.longest_walk_s,
         "average_walk_s": progress.average_walk_s(n_avg),
-        "first_episodes_average_walk_s": super::learn::first_average(&progress, n_avg),
-        "wall_seconds": started.elapsed().as_secs_f64(),
+        "first_episodes_average_walk_s": first_average(progress, n_avg),
+        "wall_seconds": wall_s,
         "packets_sent": stats.packets_sent,
         "packets_lost": stats.packets_lost,
         "crc_errors": stats.crc_errors,
         "link": stats,
         "interrupted": interrupted,
-    });
-    out.json("summary.json", &summary)?;
-    if let Err(e) = result {
-        if !interrupted {
-            return Err(e.into());
-        }
-    }
-    stopped?;
-    if interrupted {
-        return Err(crate::exit::Interrupted {
-            outputs: format!(
-                "torque off; checkpoint saved after {} episodes; {}",
-                progress.episodes,
-                out.outputs_in()
-            ),
-        }
-        .into());
-    }
-    eprintln!(
-        "{} after {:.3} h walking and {:.3} h dead time ({} episodes); {}",
-        if progress.learned {
-            "learned"
-        } else {
-            "not learned"
-        },
-        progress.walking_s / 3600.0,
-        progress.dead_s / 3600.0,
-        progress.episodes,
-        out.outputs_in()
-    );
-    Ok(if progress.learned {
-        ExitCode::SUCCESS
-    } else {
-        ExitCode::from(1)
     })
 }
 
 /// `biped eval --hw PORT`: walks on the robot with learning off and sigma 0, `episodes` times;
 /// reports each walk and their average (the reality gap), and the sensor figures of the first.
-pub fn eval(args: EvalArgs, checkpoint: Checkpoint, _quiet: bool) -> Result<ExitCode> {
+pub fn eval(args: EvalArgs, _quiet: bool) -> Result<ExitCode> {
+    let checkpoint = load_checkpoint(&args.checkpoint)?;
     let port = args.hw.clone().expect("--hw given");
-    let scenario = super::eval::eval_scenario(&checkpoint, args.common.scenario.as_deref())?;
+    let scenario = eval_scenario(&checkpoint, args.common.scenario.as_deref())?;
     let seed = args.common.seed.unwrap_or(checkpoint.seed);
     let out = OutDir::prepare(
         args.common.out.as_deref(),
@@ -209,51 +261,19 @@ pub fn eval(args: EvalArgs, checkpoint: Checkpoint, _quiet: bool) -> Result<Exit
     )?;
     let mut robot = open(&port, &scenario, args.baud, args.no_pacing, args.auto_reset)?;
     out.scenario(&scenario, seed)?;
-    let mut controller = super::eval::checkpoint_controller(&checkpoint, args.keep_learning)?;
-    let schedule = super::eval::checkpoint_schedule(&checkpoint, args.duration);
+    let mut controller = checkpoint_controller(&checkpoint, args.keep_learning)?;
+    let schedule = checkpoint_schedule(&checkpoint, args.duration);
     let mut walks = Vec::new();
-    let mut posture = Table::new(
-        [
-            "t_s",
-            "posture_rad",
-            "body_height_m",
-            "right_x_m",
-            "right_y_m",
-            "left_x_m",
-            "left_y_m",
-        ],
-        Vec::new(),
-    )?;
-    let result = (|| -> Result<()> {
-        for episode in 0..args.episodes {
-            let mut rows = Vec::new();
-            let s = run_episode(
-                &mut robot,
-                &mut controller,
-                &schedule,
-                biped_control::learning::episode_seed(seed, episode as u64),
-                &mut |r, _| {
-                    let x = &r.ctx.sensors;
-                    rows.push(vec![
-                        r.ctx.time_s,
-                        x.posture_rad,
-                        x.body_height_m,
-                        x.feet[0].x_m,
-                        x.feet[0].y_m,
-                        x.feet[1].x_m,
-                        x.feet[1].y_m,
-                    ]);
-                },
-            )?;
-            if episode == 0 {
-                for row in rows {
-                    posture.push_row(row)?;
-                }
-            }
-            walks.push(s);
-        }
-        Ok(())
-    })();
+    let mut first_walk = Vec::new();
+    let result = walk_on_robot(
+        &mut robot,
+        &mut controller,
+        &schedule,
+        seed,
+        args.episodes,
+        &mut walks,
+        &mut first_walk,
+    );
     let stopped = robot.emergency_stop();
     let stats = robot.stats();
     let interrupted = crate::signal::stop_requested()
@@ -264,35 +284,10 @@ pub fn eval(args: EvalArgs, checkpoint: Checkpoint, _quiet: bool) -> Result<Exit
         }
     }
     stopped?;
-    let spec = PlotSpec::new(
-        "Walk on the robot (from its encoders)",
-        "t (s)",
-        vec![
-            Panel::new("posture (rad)").series(&["posture_rad"]),
-            Panel::new("feet (m)").series(&["right_x_m", "left_x_m", "right_y_m", "left_y_m"]),
-        ],
-    );
-    out.figure("walk", &posture, &spec)?;
-    let average = walks.iter().map(|w| w.walk_s).sum::<f64>() / walks.len().max(1) as f64;
-    let fell = walks.iter().any(|w| w.failure.is_some());
-    out.json(
-        "summary.json",
-        &json!({
-            "command": "eval",
-            "keep_learning": args.keep_learning,
-            "robot": port.display().to_string(),
-            "episodes": walks.len(),
-            "walk_seconds": walks.iter().map(|w| w.walk_s).collect::<Vec<_>>(),
-            "average_walk_s": average,
-            "fell": fell,
-            "failure_reasons": walks.iter().map(|w| w.failure.map(|f| f.as_str())).collect::<Vec<_>>(),
-            "dead_time_s": walks.iter().map(|w| w.dead_time_s).sum::<f64>(),
-            "packets_sent": stats.packets_sent,
-            "packets_lost": stats.packets_lost,
-            "crc_errors": stats.crc_errors,
-            "interrupted": interrupted,
-        }),
-    )?;
+    let (table, spec) = robot_walk_figure(&first_walk)?;
+    out.figure("walk", &table, &spec)?;
+    let summary = eval_summary(&args, &port, &walks, &stats, interrupted);
+    out.json("summary.json", &summary)?;
     if interrupted {
         return Err(crate::exit::Interrupted {
             outputs: format!(
@@ -307,13 +302,60 @@ pub fn eval(args: EvalArgs, checkpoint: Checkpoint, _quiet: bool) -> Result<Exit
         "{} walks on {}: average {:.1} s, {} fell; {}",
         walks.len(),
         port.display(),
-        average,
-        walks.iter().filter(|w| w.failure.is_some()).count(),
+        average_walk_s(&walks),
+        falls(&walks),
         out.outputs_in()
     );
-    Ok(if fell {
+    Ok(if falls(&walks) > 0 {
         ExitCode::from(1)
     } else {
         ExitCode::SUCCESS
+    })
+}
+
+/// `episodes` frozen walks on the robot, into `walks`; the controller's records of the first,
+/// a record every control period, into `first_walk`.
+fn walk_on_robot(
+    robot: &mut SerialRobot,
+    controller: &mut Controller,
+    schedule: &Schedule,
+    seed: u64,
+    episodes: u32,
+    walks: &mut Vec<EpisodeSummary>,
+    first_walk: &mut Vec<StepRecord>,
+) -> Result<()> {
+    for episode in 0..episodes {
+        let episode_seed = learning::episode_seed(seed, episode as u64);
+        let (walk, records) = walk_recorded(robot, controller, schedule, episode_seed, &mut || {})?;
+        if episode == 0 {
+            *first_walk = records;
+        }
+        walks.push(walk);
+    }
+    Ok(())
+}
+
+/// `summary.json` of `eval --hw`.
+fn eval_summary(
+    args: &EvalArgs,
+    port: &Path,
+    walks: &[EpisodeSummary],
+    stats: &LinkStats,
+    interrupted: bool,
+) -> serde_json::Value {
+    json!({
+        "command": "eval",
+        "keep_learning": args.keep_learning,
+        "robot": port.display().to_string(),
+        "episodes": walks.len(),
+        "walk_seconds": walk_times_s(walks),
+        "average_walk_s": average_walk_s(walks),
+        "fell": falls(walks) > 0,
+        "failure_reasons": failure_reasons(walks),
+        "dead_time_s": walks.iter().map(|w| w.dead_time_s).sum::<f64>(),
+        "packets_sent": stats.packets_sent,
+        "packets_lost": stats.packets_lost,
+        "crc_errors": stats.crc_errors,
+        "interrupted": interrupted,
     })
 }

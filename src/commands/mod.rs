@@ -1,4 +1,10 @@
-//! One module per subcommand.
+//! One module per subcommand (`learn_hw` holds both `learn --hw` and `eval --hw`; `main`
+//! picks it when `--hw` is given), and two modules that are not commands: `shared`, the
+//! pieces several commands use (scenario and seed, checkpoints and the scenario they are run
+//! with, the simulator's randomised worlds, pre-training, the robustness grid), and
+//! `outcome`, one learning run start to end as `bench` and `ablate` tabulate it. No command
+//! module imports another command module; what is measured and drawn of a walk or a learning
+//! run is `biped_eval`'s, and the commands parse, wire, and write or print it.
 
 pub mod ablate;
 pub mod bench;
@@ -12,30 +18,5 @@ pub mod outcome;
 pub mod pretrain;
 pub mod robustness;
 pub mod scenario;
+pub mod shared;
 pub mod sim;
-
-use anyhow::Result;
-use biped_control::Scenario;
-
-/// Load the scenario a command was given (or the embedded default) and pick the seed.
-pub fn scenario_and_seed(common: &crate::cli::Common) -> Result<(Scenario, u64)> {
-    let scenario = Scenario::load(common.scenario.as_deref())?;
-    let seed = common.seed.unwrap_or(scenario.seed);
-    Ok((scenario, seed))
-}
-
-/// Apply `--push`, `--slope-deg` and `--ground-roughness-m` to a scenario and check the result
-/// as the scenario's own values are checked: the world's ranges, and every push inside a run
-/// of `duration_s`.
-pub fn apply_world(
-    scenario: &mut Scenario,
-    world: &crate::cli::WorldArgs,
-    duration_s: f64,
-) -> Result<()> {
-    let label = "the command line (--push, --slope-deg, --ground-roughness-m)";
-    world.apply(&mut scenario.sim.world);
-    let check = biped_robot::Check::new(label).at("sim").at("world");
-    scenario.sim.world.validate(&check)?;
-    scenario.sim.world.check_pushes_within(&check, duration_s)?;
-    Ok(())
-}

@@ -4,24 +4,26 @@
 //! joule and step counted (cost of transport, obstacle hits per step), and, unless told not
 //! to, the robustness grid (`biped_control::robustness`).
 //!
+//! Not a command: `bench` and `ablate` share it, and it imports no command module.
+//!
 //! The frozen walks start from the confirmation stream (`learning::confirmation_seed`): from
 //! the very starts of the confirmation that made the controller learned, when it was learned
 //! (the same walks again: the run is deterministic), otherwise from the next starts that
-//! stream would have given. A controller that never learned is walked all the same, so two
-//! variants can be compared seed by seed.
+//! stream would have given (`biped_eval::frozen::confirmation_walks` walks and measures them).
+//! A controller that never learned is walked all the same, so two variants can be compared
+//! seed by seed.
 
-use super::eval::RecordingSim;
+use super::shared::{run_grid, run_learned, sim_worlds};
 use crate::output::OutDir;
 use anyhow::Result;
-use biped_control::controller::ControllerState;
-use biped_control::episode::run_episode;
-use biped_control::learning::{self, confirmation_seed, Flow, Progress};
+use biped_control::learning::{self, Flow, Progress};
 use biped_control::pretrain::pretrain;
 use biped_control::robustness::{pass_fraction, Learned};
-use biped_control::{ControlError, Controller, Mode, Scenario};
+use biped_control::{Controller, Scenario};
+use biped_eval::first_average;
+use biped_eval::frozen::confirmation_walks;
 use biped_report::Table;
 use biped_robot::Stoppable;
-use biped_sim::gait::measure_gait;
 use biped_sim::Simulator;
 use serde::{Deserialize, Serialize};
 use std::time::Instant;
@@ -93,13 +95,17 @@ pub fn learn_once(
         &mut |_, _| Ok(Flow::Continue),
     )?;
     let wall_seconds = started.elapsed().as_secs_f64();
-    let learned = if scenario.learning.continue_sim_hours > 0.0 {
-        progress.continued && progress.learned_after_continuing
-    } else {
-        progress.learned
-    };
+    let learned = run_learned(scenario, &progress);
     let state = controller.save();
-    let walks = frozen_walks(scenario, &state, seed, &progress, learned)?;
+    // A signal stops the walks at the next control period.
+    let walks = confirmation_walks(
+        scenario,
+        &state,
+        seed,
+        &progress,
+        learned,
+        crate::signal::flag(),
+    )?;
     let grid_started = Instant::now();
     let robustness_pass_fraction = if robustness_episodes > 0 {
         let learned = Learned {
@@ -107,10 +113,7 @@ pub fn learn_once(
             controller: &state,
             seed,
         };
-        Some(pass_fraction(&super::robustness::run_grid(
-            learned,
-            robustness_episodes,
-        )?))
+        Some(pass_fraction(&run_grid(learned, robustness_episodes)?))
     } else {
         None
     };
@@ -126,10 +129,7 @@ pub fn learn_once(
         pretrain_wall_seconds: pretrain_wall,
         episodes: progress.episodes,
         longest_walk_s: progress.longest_walk_s,
-        first_episodes_average_walk_s: super::learn::first_average(
-            &progress,
-            scenario.learning.average_episodes,
-        ),
+        first_episodes_average_walk_s: first_average(&progress, scenario.learning.average_episodes),
         confirmation_walks_s: walks.walks_s,
         cost_of_transport: walks.cost_of_transport,
         obstacle_hits_per_step: walks.obstacle_hits_per_step,
@@ -137,85 +137,6 @@ pub fn learn_once(
         robustness_pass_fraction,
         robustness_wall_seconds: grid_started.elapsed().as_secs_f64(),
     })
-}
-
-/// The simulator's side of `learning::WorldChange`: rebuild the simulator whenever an
-/// episode's robot or world differs from the one it has (`learning.randomised`), keeping it
-/// otherwise. `built` is what the simulator was built from.
-pub fn sim_worlds(
-    built: &Scenario,
-    seed: u64,
-) -> impl FnMut(&mut Stoppable<Simulator>, &Scenario) -> Result<(), ControlError> {
-    let mut current = (built.robot.clone(), built.sim.clone());
-    move |sim, world| {
-        if current.0 != world.robot || current.1 != world.sim {
-            world
-                .validate("a randomised learning episode")
-                .map_err(|e| ControlError::Scenario(e.to_string()))?;
-            *sim.inner_mut() = Simulator::new(world.robot.clone(), world.sim.clone(), seed)
-                .map_err(|e| ControlError::Scenario(e.to_string()))?;
-            current = (world.robot.clone(), world.sim.clone());
-        }
-        Ok(())
-    }
-}
-
-/// What the frozen controller did on its confirmation walks.
-struct FrozenWalks {
-    walks_s: Vec<f64>,
-    cost_of_transport: Option<f64>,
-    obstacle_hits_per_step: Option<f64>,
-    peak_current_a: f64,
-}
-
-fn frozen_walks(
-    scenario: &Scenario,
-    state: &ControllerState,
-    seed: u64,
-    progress: &Progress,
-    learned: bool,
-) -> Result<FrozenWalks> {
-    let k = scenario.learning.confirmation_walks as u64;
-    let first = if learned {
-        progress.confirmations_run - k
-    } else {
-        progress.confirmations_run
-    };
-    let mut controller = Controller::new(scenario, seed)?;
-    controller.load(state)?;
-    controller.set_mode(Mode::evaluation());
-    let sim = Simulator::new(scenario.robot.clone(), scenario.sim.clone(), seed)?;
-    let mut robot = Stoppable::new(RecordingSim::new(sim, usize::MAX), crate::signal::flag());
-    let schedule = learning::learning_schedule(scenario);
-    let weight_n = scenario.robot.robot_mass_kg() * scenario.sim.gravity_m_s2;
-    let (mut energy_j, mut distance_m, mut hits, mut steps) = (0.0, 0.0, 0u64, 0u64);
-    let mut walks = FrozenWalks {
-        walks_s: Vec::new(),
-        cost_of_transport: None,
-        obstacle_hits_per_step: None,
-        peak_current_a: 0.0,
-    };
-    for n in first..first + k {
-        let summary = run_episode(
-            &mut robot,
-            &mut controller,
-            &schedule,
-            confirmation_seed(seed, n),
-            &mut |_, _| {},
-        )?;
-        let recorded = robot.inner();
-        let physics = recorded.sim.physics_summary();
-        let gait = measure_gait(&recorded.truths, weight_n, summary.walk_s);
-        walks.walks_s.push(summary.walk_s);
-        walks.peak_current_a = walks.peak_current_a.max(physics.peak_current_a);
-        energy_j += physics.energy_j;
-        distance_m += physics.distance_m;
-        hits += summary.obstacle_hits;
-        steps += gait.steps;
-    }
-    walks.cost_of_transport = (distance_m >= 0.01).then(|| energy_j / (weight_n * distance_m));
-    walks.obstacle_hits_per_step = (steps > 0).then(|| hits as f64 / steps as f64);
-    Ok(walks)
 }
 
 /// The table of runs, as CSV columns (booleans as 0/1, missing values as NaN) and markdown.

@@ -5,22 +5,19 @@
 //! controller is no checkpoint to start learning from, so an interrupted run writes its
 //! summary (`interrupted: true`) and no checkpoint.
 
+use super::shared::{interrupted_pretraining, pretrain_in_sim, scenario_and_seed};
 use crate::cli::PretrainArgs;
 use crate::output::OutDir;
 use anyhow::Result;
-use biped_control::checkpoint::{Checkpoint, Stage};
-use biped_control::learning::Progress;
-use biped_control::pretrain::{pretrain, PretrainReport};
-use biped_control::{Controller, Scenario};
-use biped_report::{Panel, PlotSpec, Table};
-use biped_robot::Stoppable;
-use biped_sim::Simulator;
+use biped_control::checkpoint::Checkpoint;
+use biped_control::pretrain::PretrainReport;
+use biped_control::Scenario;
 use serde_json::json;
 use std::process::ExitCode;
 use std::time::Instant;
 
 pub fn run(args: PretrainArgs, quiet: bool) -> Result<ExitCode> {
-    let (scenario, seed) = super::scenario_and_seed(&args.common)?;
+    let (scenario, seed) = scenario_and_seed(&args.common)?;
     let out = OutDir::prepare(
         args.common.out.as_deref(),
         "pretrain",
@@ -47,68 +44,8 @@ pub fn run(args: PretrainArgs, quiet: bool) -> Result<ExitCode> {
     Ok(ExitCode::SUCCESS)
 }
 
-/// The error to return when pre-training failed with `e`: if a signal stopped it, the
-/// summary says so (there is no checkpoint yet) and the error is an interruption.
-pub fn interrupted_pretraining(
-    out: &OutDir,
-    command: &str,
-    seed: u64,
-    started: Instant,
-    e: anyhow::Error,
-) -> anyhow::Error {
-    if crate::exit::code_for(&e) != crate::exit::INTERRUPTED {
-        return e;
-    }
-    let summary = json!({
-        "command": command,
-        "seed": seed,
-        "interrupted": true,
-        "interrupted_while": "pretraining",
-        "checkpoint": null,
-        "wall_seconds": started.elapsed().as_secs_f64(),
-    });
-    if let Err(write) = out.json("summary.json", &summary) {
-        return write;
-    }
-    crate::exit::Interrupted {
-        outputs: format!(
-            "pre-training was not finished, so there is no checkpoint; {}",
-            out.outputs_in()
-        ),
-    }
-    .into()
-}
-
-/// All three phases on a fresh simulator; the checkpoint they produce.
-pub fn pretrain_in_sim(
-    scenario: &Scenario,
-    seed: u64,
-    quiet: bool,
-) -> Result<(Checkpoint, PretrainReport)> {
-    let sim = Simulator::new(scenario.robot.clone(), scenario.sim.clone(), seed)?;
-    let mut sim = Stoppable::new(sim, crate::signal::flag());
-    let mut bars = crate::progress::PhaseBars::new(quiet);
-    let result = pretrain(scenario, &mut sim, seed, &mut |name, f| {
-        bars.update(name, f)
-    });
-    bars.finish();
-    let (state, report) = result?;
-    let checkpoint = Checkpoint::new(
-        Stage::Pretrained,
-        scenario,
-        seed,
-        state,
-        Progress::default(),
-        Some(report.clone()),
-    );
-    Ok((checkpoint, report))
-}
-
-pub fn pretrain_summary(
-    report: &PretrainReport,
-    wall_seconds: f64,
-    seed: u64,
-) -> serde_json::Value {
+/// `summary.json` of `biped pretrain`.
+fn pretrain_summary(report: &PretrainReport, wall_seconds: f64, seed: u64) -> serde_json::Value {
     json!({
         "command": "pretrain",
         "seed": seed,
@@ -129,76 +66,16 @@ pub fn pretrain_summary(
 }
 
 /// Figure 11 and Figures 19-21 for a checkpoint's CPG; `label` names the CPG's curves.
-pub fn write_gait_figures(
+fn write_gait_figures(
     out: &OutDir,
     scenario: &Scenario,
     checkpoint: &Checkpoint,
     label: &str,
 ) -> Result<()> {
-    write_fig11(out, scenario)?;
-    write_cpg_figures(out, scenario, checkpoint, label)
-}
-
-/// Figure 11: the ideal foot positions of the scenario's gait over one period.
-pub fn write_fig11(out: &OutDir, scenario: &Scenario) -> Result<()> {
-    let (table, spec) = fig11(scenario)?;
-    out.figure("fig11", &table, &spec)
-}
-
-/// The table and plot of [`write_fig11`].
-pub fn fig11(scenario: &Scenario) -> Result<(Table, PlotSpec)> {
-    let g = &scenario.gait;
-    let (cols, rows) = biped_control::figures::fig11(
-        &scenario.robot,
-        g.step_length_m,
-        g.period_s,
-        g.step_height_m,
-        240,
-    );
-    let spec = PlotSpec::new(
-        format!(
-            "Figure 11: ideal foot positions (S = {} m, T = {} s, H = {} m)",
-            g.step_length_m, g.period_s, g.step_height_m
-        ),
-        "t (s)",
-        vec![
-            Panel::new("x relative to hip (m)").series(&["right_x_m", "left_x_m"]),
-            Panel::new("height above ground (m)").series(&["right_y_m", "left_y_m"]),
-        ],
-    );
-    Ok((Table::new(cols, rows)?, spec))
-}
-
-/// Figures 19-21 only (ideal versus the checkpoint's CPG).
-pub fn write_cpg_figures(
-    out: &OutDir,
-    scenario: &Scenario,
-    checkpoint: &Checkpoint,
-    label: &str,
-) -> Result<()> {
-    let g = &scenario.gait;
-    let mut controller = Controller::new(scenario, checkpoint.seed)?;
-    controller.load(&checkpoint.controller)?;
-    let figures = biped_control::figures::fig19_21(
-        &scenario.robot,
-        &controller.cpg,
-        g.step_length_m,
-        g.period_s,
-        g.step_height_m,
-        240,
-        label,
-    )?;
-    for ((cols, rows), (number, joint)) in
-        figures
-            .into_iter()
-            .zip([(19, "hip"), (20, "knee"), (21, "ankle")])
-    {
-        let spec = PlotSpec::new(
-            format!("Figure {number}: ideal vs {label} CPG, right {joint}"),
-            "t (s)",
-            vec![Panel::new(format!("{joint} angle (rad)"))],
-        );
-        out.figure(&format!("fig{number}"), &Table::new(cols, rows)?, &spec)?;
+    let (table, spec) = biped_eval::pretraining::fig11(scenario)?;
+    out.figure("fig11", &table, &spec)?;
+    for (name, table, spec) in biped_eval::pretraining::cpg_figures(scenario, checkpoint, label)? {
+        out.figure(&name, &table, &spec)?;
     }
     Ok(())
 }

@@ -4,15 +4,14 @@
 //! `biped merge`. Writes `robustness.csv` (one row a case), `robustness.json` (the pass
 //! fraction and every case's walks) and `summary.json`.
 
+use super::shared::{load_checkpoint, run_case};
 use crate::cli::RobustnessArgs;
 use crate::output::OutDir;
 use crate::sweep::{self, Plan};
 use anyhow::Result;
 use biped_control::checkpoint::Checkpoint;
-use biped_control::robustness::{self, CaseResult, Learned, CASES};
-use biped_control::{ControlError, Scenario};
-use biped_robot::Stoppable;
-use biped_sim::Simulator;
+use biped_control::robustness::{self, CaseResult, CASES};
+use biped_control::Scenario;
 use serde::{Deserialize, Serialize};
 use serde_json::json;
 use std::process::ExitCode;
@@ -42,28 +41,6 @@ impl RobustnessPlan {
     }
 }
 
-/// The grid of one frozen controller, in case order (for `bench` and `ablate`).
-pub fn run_grid(learned: Learned, episodes: u64) -> Result<Vec<CaseResult>> {
-    (0..CASES.len())
-        .map(|case| run_one(learned, case, episodes))
-        .collect()
-}
-
-fn run_one(learned: Learned, case: usize, episodes: u64) -> Result<CaseResult> {
-    let mut make = |s: &Scenario| -> Result<Stoppable<Simulator>, ControlError> {
-        let sim = Simulator::new(s.robot.clone(), s.sim.clone(), learned.seed)
-            .map_err(|e| ControlError::Scenario(e.to_string()))?;
-        // A signal stops the case at the next control period.
-        Ok(Stoppable::new(sim, crate::signal::flag()))
-    };
-    Ok(robustness::run_case(
-        learned,
-        case,
-        episodes as usize,
-        &mut make,
-    )?)
-}
-
 impl Plan for RobustnessPlan {
     const COMMAND: &'static str = "robustness";
     type Run = CaseResult;
@@ -81,7 +58,7 @@ impl Plan for RobustnessPlan {
             .checkpoint
             .as_ref()
             .expect("the plan of a running sweep holds its checkpoint");
-        run_one(checkpoint.into(), job, self.episodes)
+        run_case(checkpoint.into(), job, self.episodes)
     }
 
     fn write_table(&self, out: &OutDir, runs: &[CaseResult]) -> Result<()> {
@@ -146,7 +123,7 @@ impl Plan for RobustnessPlan {
 }
 
 pub fn run(args: RobustnessArgs, quiet: bool) -> Result<ExitCode> {
-    let checkpoint = super::learn::load_checkpoint(&args.checkpoint)?;
+    let checkpoint = load_checkpoint(&args.checkpoint)?;
     let plan = RobustnessPlan::new(
         args.checkpoint.display().to_string(),
         checkpoint,

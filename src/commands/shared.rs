@@ -1,0 +1,254 @@
+//! Not a command: what several commands share, so that no command module imports another.
+//! Reading the scenario and seed a command runs, the world flags, checkpoints and the
+//! scenario a checkpoint is run with (`eval` in simulation and on the robot, `learn`,
+//! `robustness`), the simulator's side of randomised learning (`learn`, `figures`, and
+//! `bench` and `ablate` through `outcome`), pre-training on a fresh simulator (section 4.1:
+//! `pretrain`, `learn`, `figures`), the robustness grid (`robustness`, and `bench` and
+//! `ablate` through `outcome`), and writing the learning figures that `biped_eval` builds
+//! (Figures 13, 14 and 24 of section 4.3). The interrupt flag they all hand to the libraries
+//! is `crate::signal`'s.
+
+use crate::output::OutDir;
+use anyhow::{bail, Context, Result};
+use biped_control::checkpoint::{Checkpoint, Stage};
+use biped_control::learning::Progress;
+use biped_control::pretrain::{pretrain, PretrainReport};
+use biped_control::robustness::{self, CaseResult, Learned, CASES};
+use biped_control::{ControlError, Scenario};
+use biped_robot::Stoppable;
+use biped_sim::Simulator;
+use serde_json::json;
+use std::path::Path;
+use std::time::Instant;
+
+/// Load the scenario a command was given (or the embedded default) and pick the seed.
+pub fn scenario_and_seed(common: &crate::cli::Common) -> Result<(Scenario, u64)> {
+    let scenario = Scenario::load(common.scenario.as_deref())?;
+    let seed = common.seed.unwrap_or(scenario.seed);
+    Ok((scenario, seed))
+}
+
+/// Apply `--push`, `--slope-deg` and `--ground-roughness-m` to a scenario and check the result
+/// as the scenario's own values are checked: the world's ranges, and every push inside a run
+/// of `duration_s`.
+pub fn apply_world(
+    scenario: &mut Scenario,
+    world: &crate::cli::WorldArgs,
+    duration_s: f64,
+) -> Result<()> {
+    let label = "the command line (--push, --slope-deg, --ground-roughness-m)";
+    world.apply(&mut scenario.sim.world);
+    let check = biped_robot::Check::new(label).at("sim").at("world");
+    scenario.sim.world.validate(&check)?;
+    scenario.sim.world.check_pushes_within(&check, duration_s)?;
+    Ok(())
+}
+
+/// Load a checkpoint file, with errors naming it.
+pub fn load_checkpoint(path: &Path) -> Result<Checkpoint> {
+    let label = path.display().to_string();
+    let text =
+        std::fs::read_to_string(path).with_context(|| format!("cannot read checkpoint {label}"))?;
+    Ok(Checkpoint::from_json(&label, &text)?)
+}
+
+/// The scenario to run a checkpoint with: its own, or `override_path`'s if given, which must
+/// describe the same robot design.
+pub fn scenario_for(checkpoint: &Checkpoint, override_path: Option<&Path>) -> Result<Scenario> {
+    match override_path {
+        None => Ok(checkpoint.scenario.clone()),
+        Some(p) => {
+            let s = Scenario::load(Some(p))?;
+            if s.robot.model != checkpoint.scenario.robot.model {
+                bail!(
+                    "{}: this scenario's robot is `{}`, but the checkpoint was trained for `{}`",
+                    p.display(),
+                    s.robot.model,
+                    checkpoint.scenario.robot.model
+                );
+            }
+            Ok(s)
+        }
+    }
+}
+
+/// The scenario an evaluation runs: the checkpoint's, with the world (`robot`, `sim`, and the
+/// name and description) of `override_path` if given. The sections it does not use are named
+/// on stderr, so that a scenario whose controller settings differ is not ignored silently.
+pub fn eval_scenario(checkpoint: &Checkpoint, override_path: Option<&Path>) -> Result<Scenario> {
+    let Some(path) = override_path else {
+        return Ok(checkpoint.scenario.clone());
+    };
+    let given = scenario_for(checkpoint, Some(path))?;
+    let mut used = checkpoint.scenario.clone();
+    used.name = given.name.clone();
+    used.description = given.description.clone();
+    used.robot = given.robot.clone();
+    used.sim = given.sim.clone();
+    let (given_v, used_v) = (serde_json::to_value(&given)?, serde_json::to_value(&used)?);
+    let differing: Vec<&str> = given_v
+        .as_object()
+        .map(|o| {
+            o.keys()
+                .filter(|k| {
+                    *k != "why" && *k != "seed" && given_v[k.as_str()] != used_v[k.as_str()]
+                })
+                .map(|k| k.as_str())
+                .collect()
+        })
+        .unwrap_or_default();
+    if !differing.is_empty() {
+        eprintln!(
+            "note: {}: eval walks the checkpoint's controller and gait, so this scenario's {} \
+             (which differ from the checkpoint's) are not used; only its robot and sim are \
+             (scenario.json records what was run)",
+            path.display(),
+            differing
+                .iter()
+                .map(|k| format!("`{k}`"))
+                .collect::<Vec<_>>()
+                .join(", ")
+        );
+    }
+    used.validate(&path.display().to_string())?;
+    Ok(used)
+}
+
+/// Add the simulator's energy and force figures (`biped_sim::PhysicsSummary`) to a summary.
+pub fn merge_physics(
+    summary: &mut serde_json::Value,
+    physics: &biped_sim::PhysicsSummary,
+) -> Result<()> {
+    if let (Some(map), serde_json::Value::Object(extra)) =
+        (summary.as_object_mut(), serde_json::to_value(physics)?)
+    {
+        map.extend(extra);
+    }
+    Ok(())
+}
+
+/// Figure 13 (or 14 on hardware) and Figure 24 from a run's episodes.
+pub fn write_learning_figures(
+    out: &OutDir,
+    p: &Progress,
+    n_avg: usize,
+    hardware: bool,
+) -> Result<()> {
+    for (name, table, spec) in biped_eval::learning_figures(p, n_avg, hardware)? {
+        out.figure(name, &table, &spec)?;
+    }
+    Ok(())
+}
+
+/// All three pre-training phases (section 4.1) on a fresh simulator; the checkpoint they
+/// produce. A signal stops them at the next control period.
+pub fn pretrain_in_sim(
+    scenario: &Scenario,
+    seed: u64,
+    quiet: bool,
+) -> Result<(Checkpoint, PretrainReport)> {
+    let sim = Simulator::new(scenario.robot.clone(), scenario.sim.clone(), seed)?;
+    let mut sim = Stoppable::new(sim, crate::signal::flag());
+    let mut bars = crate::progress::PhaseBars::new(quiet);
+    let result = pretrain(scenario, &mut sim, seed, &mut |name, f| {
+        bars.update(name, f)
+    });
+    bars.finish();
+    let (state, report) = result?;
+    let checkpoint = Checkpoint::new(
+        Stage::Pretrained,
+        scenario,
+        seed,
+        state,
+        Progress::default(),
+        Some(report.clone()),
+    );
+    Ok((checkpoint, report))
+}
+
+/// The error to return when pre-training failed with `e`: if a signal stopped it, the
+/// summary says so (there is no checkpoint yet) and the error is an interruption.
+pub fn interrupted_pretraining(
+    out: &OutDir,
+    command: &str,
+    seed: u64,
+    started: Instant,
+    e: anyhow::Error,
+) -> anyhow::Error {
+    if crate::exit::code_for(&e) != crate::exit::INTERRUPTED {
+        return e;
+    }
+    let summary = json!({
+        "command": command,
+        "seed": seed,
+        "interrupted": true,
+        "interrupted_while": "pretraining",
+        "checkpoint": null,
+        "wall_seconds": started.elapsed().as_secs_f64(),
+    });
+    if let Err(write) = out.json("summary.json", &summary) {
+        return write;
+    }
+    crate::exit::Interrupted {
+        outputs: format!(
+            "pre-training was not finished, so there is no checkpoint; {}",
+            out.outputs_in()
+        ),
+    }
+    .into()
+}
+
+/// Whether a learning run's controller is learned: it was confirmed, and confirmed again
+/// after the continued learning if the scenario asked for any (`learn`, and `bench` and
+/// `ablate` through `outcome`).
+pub fn run_learned(scenario: &Scenario, progress: &Progress) -> bool {
+    if scenario.learning.continue_sim_hours > 0.0 {
+        progress.continued && progress.learned_after_continuing
+    } else {
+        progress.learned
+    }
+}
+
+/// The robustness grid of one frozen controller, in case order (for `bench` and `ablate`).
+pub fn run_grid(learned: Learned, episodes: u64) -> Result<Vec<CaseResult>> {
+    (0..CASES.len())
+        .map(|case| run_case(learned, case, episodes))
+        .collect()
+}
+
+/// One case of the robustness grid, `episodes` walks on the simulator.
+pub fn run_case(learned: Learned, case: usize, episodes: u64) -> Result<CaseResult> {
+    let mut make = |s: &Scenario| -> Result<Stoppable<Simulator>, ControlError> {
+        let sim = Simulator::new(s.robot.clone(), s.sim.clone(), learned.seed)
+            .map_err(|e| ControlError::Scenario(e.to_string()))?;
+        // A signal stops the case at the next control period.
+        Ok(Stoppable::new(sim, crate::signal::flag()))
+    };
+    Ok(robustness::run_case(
+        learned,
+        case,
+        episodes as usize,
+        &mut make,
+    )?)
+}
+
+/// The simulator's side of `learning::WorldChange`: rebuild the simulator whenever an
+/// episode's robot or world differs from the one it has (`learning.randomised`), keeping it
+/// otherwise. `built` is what the simulator was built from.
+pub fn sim_worlds(
+    built: &Scenario,
+    seed: u64,
+) -> impl FnMut(&mut Stoppable<Simulator>, &Scenario) -> Result<(), ControlError> {
+    let mut current = (built.robot.clone(), built.sim.clone());
+    move |sim, world| {
+        if current.0 != world.robot || current.1 != world.sim {
+            world
+                .validate("a randomised learning episode")
+                .map_err(|e| ControlError::Scenario(e.to_string()))?;
+            *sim.inner_mut() = Simulator::new(world.robot.clone(), world.sim.clone(), seed)
+                .map_err(|e| ControlError::Scenario(e.to_string()))?;
+            current = (world.robot.clone(), world.sim.clone());
+        }
+        Ok(())
+    }
+}
