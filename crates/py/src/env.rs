@@ -435,6 +435,63 @@ impl BipedEnv {
     /// `centre + action reach`; the host's filter then clamps that to the joint limits and to
     /// `max_target_change_rad` from the last target, in whole encoder counts.
     pub fn step(&mut self, action: &[f64]) -> Result<Step, EnvError> {
+        let action = self.checked_action(action)?;
+        let wanted = self.targets_for(&action);
+        let (counts, filter) = self.filter.filter(&wanted);
+        let cpr = self.params.encoder_counts_per_rev;
+        let targets = counts.map(|c| angle_from_count(c, cpr));
+        self.last_targets_rad = targets;
+
+        let t_prev = self.k as f64 * self.dt;
+        let s_prev = self.schedule.step_length_at(t_prev);
+        self.summary.desired_distance_m += 2.0 * s_prev / self.schedule.period_s * self.dt;
+        self.k += 1;
+        self.summary.control_periods = self.k;
+        let t = self.k as f64 * self.dt;
+
+        let previous = self.sensors;
+        let (readings, failure) = self.step_simulator(&targets)?;
+
+        // Odometry, as run_episode counts it.
+        let mut progress_m = 0.0;
+        if readings.is_some() {
+            let leg = self.sensors.support_leg;
+            if leg == previous.support_leg {
+                progress_m = previous.feet[leg.index()].x_m - self.sensors.feet[leg.index()].x_m;
+            }
+        }
+        self.summary.odometry_m += progress_m;
+        let energy_j = readings.map_or(0.0, |r| r.energy_j);
+        self.summary.energy_j += energy_j;
+
+        let (terms, obstacle_hit) =
+            self.reward_terms(t, energy_j, progress_m, failure, readings.is_some())?;
+        if obstacle_hit {
+            self.summary.obstacle_hits += 1;
+        }
+        let reward = self.reward(&terms);
+
+        let terminated = failure.is_some();
+        let truncated = !terminated && t >= self.schedule.duration_s - 1e-9;
+        self.summary.walk_s = t;
+        self.summary.failure = failure;
+        self.done = terminated || truncated;
+        let observation = self.observation_after(t, &previous, readings.is_some());
+        Ok(Step {
+            observation,
+            reward,
+            terms,
+            terminated,
+            truncated,
+            failure,
+            filter,
+            obstacle_hit,
+        })
+    }
+
+    /// The action as an array, after checking that an episode is running and that the action
+    /// has one finite value per leg joint.
+    fn checked_action(&self, action: &[f64]) -> Result<[f64; LEG_JOINTS], EnvError> {
         if !self.started {
             return Err(EnvError::State("step() before reset()".into()));
         }
@@ -458,43 +515,37 @@ impl BipedEnv {
                 action[i]
             )));
         }
-        let action: [f64; LEG_JOINTS] = std::array::from_fn(|i| action[i]);
-        let wanted = self.targets_for(&action);
-        let (counts, filter) = self.filter.filter(&wanted);
-        let cpr = self.params.encoder_counts_per_rev;
-        let targets = counts.map(|c| angle_from_count(c, cpr));
-        self.last_targets_rad = targets;
+        Ok(std::array::from_fn(|i| action[i]))
+    }
 
-        let t_prev = self.k as f64 * self.dt;
-        let s_prev = self.schedule.step_length_at(t_prev);
-        self.summary.desired_distance_m += 2.0 * s_prev / self.schedule.period_s * self.dt;
-        self.k += 1;
-        self.summary.control_periods = self.k;
-        let t = self.k as f64 * self.dt;
-
-        let previous = self.sensors;
-        let (readings, failure): (Option<Readings>, Option<FailureReason>) =
-            match self.sim.step(&targets) {
-                Ok(r) => {
-                    self.sensors = Sensors::from_counts(&self.params, &r.encoder_counts);
-                    (Some(r), self.sensors.failure(&self.params))
-                }
-                Err(RobotError::Diverged { .. }) => (None, Some(FailureReason::Nan)),
-                Err(e) => return Err(EnvError::Internal(format!("simulator: {e}"))),
-            };
-
-        // Odometry, as run_episode counts it.
-        let mut progress_m = 0.0;
-        if readings.is_some() {
-            let leg = self.sensors.support_leg;
-            if leg == previous.support_leg {
-                progress_m = previous.feet[leg.index()].x_m - self.sensors.feet[leg.index()].x_m;
+    /// Step the simulator to `targets` (rad) and read the sensors: the readings (none if the
+    /// simulation diverged, which is a failure) and the failure, if any.
+    fn step_simulator(
+        &mut self,
+        targets: &[f64; LEG_JOINTS],
+    ) -> Result<(Option<Readings>, Option<FailureReason>), EnvError> {
+        Ok(match self.sim.step(targets) {
+            Ok(r) => {
+                self.sensors = Sensors::from_counts(&self.params, &r.encoder_counts);
+                (Some(r), self.sensors.failure(&self.params))
             }
-        }
-        self.summary.odometry_m += progress_m;
-        let energy_j = readings.map_or(0.0, |r| r.energy_j);
-        self.summary.energy_j += energy_j;
+            Err(RobotError::Diverged { .. }) => (None, Some(FailureReason::Nan)),
+            Err(e) => return Err(EnvError::Internal(format!("simulator: {e}"))),
+        })
+    }
 
+    /// The reward terms (see [`TERMS`]) of the period ending at `t` (s), in which the robot
+    /// made `progress_m` of odometry and used `energy_j`; `fresh` says there are new readings.
+    /// Updates the posture history, the height average and the guardians' critics. Also
+    /// returns whether the step guardian's critic reported an obstacle hit.
+    fn reward_terms(
+        &mut self,
+        t: f64,
+        energy_j: f64,
+        progress_m: f64,
+        failure: Option<FailureReason>,
+        fresh: bool,
+    ) -> Result<([f64; TERMS.len()], bool), EnvError> {
         let mut terms = [0.0; TERMS.len()];
         terms[0] = 1.0;
         let full_speed = 2.0 * self.schedule.step_length_m.abs() / self.schedule.period_s;
@@ -507,7 +558,7 @@ impl BipedEnv {
             0.0
         };
         let mut obstacle_hit = false;
-        if readings.is_some() {
+        if fresh {
             self.history.push(self.sensors.posture_rad);
             let ctx = self.context(t, energy_j);
             if failure.is_none() {
@@ -539,33 +590,19 @@ impl BipedEnv {
             terms[0] = 0.0;
             terms[6] = -1.0;
         }
-        if obstacle_hit {
-            self.summary.obstacle_hits += 1;
-        }
+        Ok((terms, obstacle_hit))
+    }
+
+    /// The reward: the weighted alive, progress and paper terms, the paper term being the
+    /// critics' reinforcements weighted by their shares.
+    fn reward(&self, terms: &[f64; TERMS.len()]) -> f64 {
         let [wp, wh, we, ws] = self.critic_share;
         // The failure's -1 is the posture and height critics' terminal reinforcement.
         let paper =
             wp * (terms[2] + terms[6]) + wh * (terms[3] + terms[6]) + we * terms[4] + ws * terms[5];
-        let reward = self.weights.alive * terms[0]
+        self.weights.alive * terms[0]
             + self.weights.progress * terms[1]
-            + self.weights.paper * paper;
-
-        let terminated = failure.is_some();
-        let truncated = !terminated && t >= self.schedule.duration_s - 1e-9;
-        self.summary.walk_s = t;
-        self.summary.failure = failure;
-        self.done = terminated || truncated;
-        let observation = self.observation_after(t, &previous, readings.is_some());
-        Ok(Step {
-            observation,
-            reward,
-            terms,
-            terminated,
-            truncated,
-            failure,
-            filter,
-            obstacle_hit,
-        })
+            + self.weights.paper * paper
     }
 
     fn observation_after(&mut self, t: f64, previous: &Sensors, fresh: bool) -> [f64; OBS_LEN] {
