@@ -405,40 +405,17 @@ pub fn run<P: Plan>(
         return Err(e);
     }
     let Outcome {
-        finished,
-        mut failures,
-        ..
+        finished, failures, ..
     } = outcome;
     if finished.len() < selected.len() {
-        // A run's own error (bad input found late, a full disk) wins over interruptions; of
-        // several, the lowest job's is reported, as a serial sweep would have met it first.
-        failures.sort_by_key(|(job, _)| *job);
-        let interrupted = |e: &anyhow::Error| crate::exit::code_for(e) == crate::exit::INTERRUPTED;
-        if let Some((job, e)) = failures.into_iter().find(|(_, e)| !interrupted(e)) {
-            return Err(e.context(format!("{} run `{}`", P::COMMAND, keys[job])));
-        }
-        let missing: Vec<&str> = selected
-            .iter()
-            .filter(|j| !finished.contains_key(j))
-            .map(|&j| keys[j].as_str())
-            .collect();
-        let outputs = match options.shard {
-            Some(s) => format!(
-                "shard {s}: {} of {} runs finished, recorded as unfinished in {}; `biped merge` \
-                 refuses the shard until it is rerun (the same command with --force)",
-                finished.len(),
-                selected.len(),
-                out.file(SHARD_FILE).display()
-            ),
-            None => format!(
-                "{} of {} runs finished and are in the table in {}; not run or not finished: {}",
-                finished.len(),
-                selected.len(),
-                out.dir().display(),
-                list(&missing)
-            ),
-        };
-        return Err(crate::exit::Interrupted { outputs }.into());
+        return Err(unfinished_error::<P>(
+            &keys,
+            &selected,
+            &finished,
+            failures,
+            options.shard,
+            &out,
+        ));
     }
     match options.shard {
         Some(s) => {
@@ -457,6 +434,47 @@ pub fn run<P: Plan>(
             plan.finish(&out, &runs)
         }
     }
+}
+
+/// Why a sweep did not finish every selected run: a run's own error if one failed (bad input
+/// found late, a full disk), else an interruption saying what was kept and where.
+fn unfinished_error<P: Plan>(
+    keys: &[String],
+    selected: &[usize],
+    finished: &BTreeMap<usize, P::Run>,
+    mut failures: Vec<(usize, anyhow::Error)>,
+    shard: Option<Shard>,
+    out: &OutDir,
+) -> anyhow::Error {
+    // A run's own error (bad input found late, a full disk) wins over interruptions; of
+    // several, the lowest job's is reported, as a serial sweep would have met it first.
+    failures.sort_by_key(|(job, _)| *job);
+    let interrupted = |e: &anyhow::Error| crate::exit::code_for(e) == crate::exit::INTERRUPTED;
+    if let Some((job, e)) = failures.into_iter().find(|(_, e)| !interrupted(e)) {
+        return e.context(format!("{} run `{}`", P::COMMAND, keys[job]));
+    }
+    let missing: Vec<&str> = selected
+        .iter()
+        .filter(|j| !finished.contains_key(j))
+        .map(|&j| keys[j].as_str())
+        .collect();
+    let outputs = match shard {
+        Some(s) => format!(
+            "shard {s}: {} of {} runs finished, recorded as unfinished in {}; `biped merge` \
+             refuses the shard until it is rerun (the same command with --force)",
+            finished.len(),
+            selected.len(),
+            out.file(SHARD_FILE).display()
+        ),
+        None => format!(
+            "{} of {} runs finished and are in the table in {}; not run or not finished: {}",
+            finished.len(),
+            selected.len(),
+            out.dir().display(),
+            list(&missing)
+        ),
+    };
+    crate::exit::Interrupted { outputs }.into()
 }
 
 /// `a`, `b`, `c` and 2 more.
@@ -592,6 +610,81 @@ pub fn read_shards(given: &[PathBuf]) -> Result<Vec<ShardFile>> {
     Ok(shards)
 }
 
+/// One shard file, read and checked whole: its plan, the sweep's run keys, its runs by job,
+/// and the directory it is in.
+struct CheckedShard<P: Plan> {
+    plan: P,
+    keys: Vec<String>,
+    runs: Vec<(usize, P::Run)>,
+    dir: PathBuf,
+    shard: Shard,
+}
+
+/// Read one shard and refuse it, naming the file, if it is damaged, was written by another
+/// version, or did not finish.
+fn check_shard<P: Plan>(file: ShardFile) -> Result<CheckedShard<P>> {
+    let shown = file.path.display().to_string();
+    let damaged = |what: String| anyhow::anyhow!("{shown} is damaged: {what}");
+    let partial: Partial<P, P::Run> =
+        serde_json::from_value(file.value).map_err(|e| damaged(e.to_string()))?;
+    let these_keys = partial.plan.keys();
+    if fingerprint(&partial.plan, &these_keys)? != partial.fingerprint {
+        bail!(
+            "{shown}: its plan does not give its fingerprint {}: it was written by another \
+             version of biped ({}) or edited; rerun that shard with this one ({VERSION})",
+            partial.fingerprint,
+            partial.version
+        );
+    }
+    if partial.runs_in_sweep != these_keys.len() {
+        return Err(damaged(format!(
+            "it counts {} runs in the sweep, its plan {}",
+            partial.runs_in_sweep,
+            these_keys.len()
+        )));
+    }
+    let expected = partial.shard.jobs(these_keys.len());
+    let mut present = std::collections::BTreeSet::new();
+    let mut runs = Vec::new();
+    for e in partial.runs {
+        if !expected.contains(&e.job) || these_keys[e.job] != e.key || !present.insert(e.job) {
+            return Err(damaged(format!(
+                "its run {} `{}` is not one of shard {}'s runs, or is there twice",
+                e.job, e.key, partial.shard
+            )));
+        }
+        runs.push((e.job, e.run));
+    }
+    let missing: Vec<&str> = expected
+        .iter()
+        .filter(|j| !present.contains(j))
+        .map(|&j| these_keys[j].as_str())
+        .collect();
+    if !missing.is_empty() || !partial.complete {
+        bail!(
+            "{shown} holds shard {} of a run that did not finish ({} of its {} runs; \
+             missing {}): rerun that shard (the same command with --shard {} and --force), \
+             then merge again",
+            partial.shard,
+            present.len(),
+            expected.len(),
+            list(&missing),
+            partial.shard
+        );
+    }
+    let dir = file
+        .path
+        .parent()
+        .map_or_else(|| PathBuf::from("."), Path::to_path_buf);
+    Ok(CheckedShard {
+        plan: partial.plan,
+        keys: these_keys,
+        runs,
+        dir,
+        shard: partial.shard,
+    })
+}
+
 /// Join the partial tables of a sweep of `P` (as `read_shards` returned them) and write the
 /// outputs the unsharded sweep writes into `out` (default: the unsharded sweep's directory).
 /// Every run of the sweep must be there, from a finished shard; anything else is refused.
@@ -601,62 +694,12 @@ pub fn merge<P: Plan>(shards: Vec<ShardFile>, out: Option<&Path>, force: bool) -
     let mut runs: BTreeMap<usize, P::Run> = BTreeMap::new();
     let mut shard_dirs: Vec<(PathBuf, Shard)> = Vec::new();
     for file in shards {
-        let shown = file.path.display().to_string();
-        let damaged = |what: String| anyhow::anyhow!("{shown} is damaged: {what}");
-        let partial: Partial<P, P::Run> =
-            serde_json::from_value(file.value).map_err(|e| damaged(e.to_string()))?;
-        let these_keys = partial.plan.keys();
-        if fingerprint(&partial.plan, &these_keys)? != partial.fingerprint {
-            bail!(
-                "{shown}: its plan does not give its fingerprint {}: it was written by another \
-                 version of biped ({}) or edited; rerun that shard with this one ({VERSION})",
-                partial.fingerprint,
-                partial.version
-            );
-        }
-        if partial.runs_in_sweep != these_keys.len() {
-            return Err(damaged(format!(
-                "it counts {} runs in the sweep, its plan {}",
-                partial.runs_in_sweep,
-                these_keys.len()
-            )));
-        }
-        let expected = partial.shard.jobs(these_keys.len());
-        let mut present = std::collections::BTreeSet::new();
-        for e in partial.runs {
-            if !expected.contains(&e.job) || these_keys[e.job] != e.key || !present.insert(e.job) {
-                return Err(damaged(format!(
-                    "its run {} `{}` is not one of shard {}'s runs, or is there twice",
-                    e.job, e.key, partial.shard
-                )));
-            }
-            runs.insert(e.job, e.run);
-        }
-        let missing: Vec<&str> = expected
-            .iter()
-            .filter(|j| !present.contains(j))
-            .map(|&j| these_keys[j].as_str())
-            .collect();
-        if !missing.is_empty() || !partial.complete {
-            bail!(
-                "{shown} holds shard {} of a run that did not finish ({} of its {} runs; \
-                 missing {}): rerun that shard (the same command with --shard {} and --force), \
-                 then merge again",
-                partial.shard,
-                present.len(),
-                expected.len(),
-                list(&missing),
-                partial.shard
-            );
-        }
-        let dir = file
-            .path
-            .parent()
-            .map_or_else(|| PathBuf::from("."), Path::to_path_buf);
-        shard_dirs.push((dir, partial.shard));
+        let checked = check_shard::<P>(file)?;
+        runs.extend(checked.runs);
+        shard_dirs.push((checked.dir, checked.shard));
         if plan.is_none() {
-            plan = Some(partial.plan);
-            keys = these_keys;
+            plan = Some(checked.plan);
+            keys = checked.keys;
         }
     }
     let plan = plan.context("merge needs at least one shard")?;

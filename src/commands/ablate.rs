@@ -203,6 +203,59 @@ struct Comparison {
     robustness_pass_fraction: Option<PairedComparison>,
 }
 
+/// A comparison's cell: the two means, their difference and the relative difference, with
+/// their intervals; `-` when there was nothing to pair.
+fn interval_cell(c: &Option<PairedComparison>) -> String {
+    match c {
+        None => "-".to_string(),
+        Some(c) => {
+            let rel = match (c.relative, c.relative_interval) {
+                (Some(r), Some([lo, hi])) => format!(
+                    "{:+.1} % [{:+.1}, {:+.1}]",
+                    100.0 * r,
+                    100.0 * lo,
+                    100.0 * hi
+                ),
+                _ => "- (zero baseline)".to_string(),
+            };
+            format!(
+                "{:.3} vs {:.3}: {:+.3} [{:+.3}, {:+.3}]; {rel} (n = {})",
+                c.mean_a,
+                c.mean_b,
+                c.difference,
+                c.difference_interval[0],
+                c.difference_interval[1],
+                c.pairs
+            )
+        }
+    }
+}
+
+/// `comparison.md`: one row per variant against the first, `first`.
+fn comparison_markdown(first: &str, comparisons: &[Comparison]) -> String {
+    let mut md = format!(
+        "Each variant against `{first}`, paired by seed; 95 % bootstrap intervals in brackets \
+         ({} resamples of the seeds).\n\n\
+         Each cell: `{first}`'s mean vs the variant's, their difference and the relative \
+         difference ({first} - variant) / variant. A lower cost of transport (a negative \
+         difference) and a higher pass fraction are better.\n\n\
+         | variant | learned (vs {first}) | cost of transport | robustness pass fraction |\n\
+         |---|---|---|---|\n",
+        stats::RESAMPLES
+    );
+    for c in comparisons {
+        md.push_str(&format!(
+            "| {} | {} ({}) | {} | {} |\n",
+            c.variant,
+            c.learned,
+            c.against_learned,
+            interval_cell(&c.cost_of_transport),
+            interval_cell(&c.robustness_pass_fraction)
+        ));
+    }
+    md
+}
+
 /// `comparison.json` and `comparison.md`: every variant after the first against the first.
 fn write_comparison(
     out: &OutDir,
@@ -245,49 +298,7 @@ fn write_comparison(
             robustness_pass_fraction: stats::paired(&column(robust, 0), &column(robust, 1)),
         });
     }
-    let interval = |c: &Option<PairedComparison>| match c {
-        None => "-".to_string(),
-        Some(c) => {
-            let rel = match (c.relative, c.relative_interval) {
-                (Some(r), Some([lo, hi])) => format!(
-                    "{:+.1} % [{:+.1}, {:+.1}]",
-                    100.0 * r,
-                    100.0 * lo,
-                    100.0 * hi
-                ),
-                _ => "- (zero baseline)".to_string(),
-            };
-            format!(
-                "{:.3} vs {:.3}: {:+.3} [{:+.3}, {:+.3}]; {rel} (n = {})",
-                c.mean_a,
-                c.mean_b,
-                c.difference,
-                c.difference_interval[0],
-                c.difference_interval[1],
-                c.pairs
-            )
-        }
-    };
-    let mut md = format!(
-        "Each variant against `{first}`, paired by seed; 95 % bootstrap intervals in brackets \
-         ({} resamples of the seeds).\n\n\
-         Each cell: `{first}`'s mean vs the variant's, their difference and the relative \
-         difference ({first} - variant) / variant. A lower cost of transport (a negative \
-         difference) and a higher pass fraction are better.\n\n\
-         | variant | learned (vs {first}) | cost of transport | robustness pass fraction |\n\
-         |---|---|---|---|\n",
-        stats::RESAMPLES
-    );
-    for c in &comparisons {
-        md.push_str(&format!(
-            "| {} | {} ({}) | {} | {} |\n",
-            c.variant,
-            c.learned,
-            c.against_learned,
-            interval(&c.cost_of_transport),
-            interval(&c.robustness_pass_fraction)
-        ));
-    }
+    let md = comparison_markdown(first, &comparisons);
     biped_report::atomic_write(out.file("comparison.md"), md.as_bytes())?;
     out.json("comparison.json", &comparisons)?;
     Ok(())
