@@ -3,8 +3,6 @@
 
 mod util;
 
-use std::io::{BufRead, BufReader};
-use std::process::Stdio;
 use util::*;
 
 #[test]
@@ -144,11 +142,7 @@ fn bad_input_is_refused_with_one_line_and_writes_nothing() {
         (vec!["--duration".into(), "NaN".into()], "duration"),
     ];
     for (args, named) in cases {
-        let out = dir.join("out");
-        let mut all = vec!["sim".to_string(), "--out".into(), out.display().to_string()];
-        all.extend(args.clone());
-        let refs: Vec<&str> = all.iter().map(|s| s.as_str()).collect();
-        let o = run(&dir, &refs);
+        let (o, out) = run_sim_into_out(&dir, &args);
         assert_eq!(o.status.code(), Some(2), "{args:?}: {}", stderr(&o));
         let err = stderr(&o);
         assert!(

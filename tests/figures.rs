@@ -4,9 +4,7 @@
 
 mod util;
 
-use std::io::{BufRead, BufReader};
 use std::path::Path;
-use std::process::Stdio;
 use util::*;
 
 /// Every data figure of the paper: 11 and 13-27 (12 is a diagram).

@@ -5,11 +5,10 @@
 
 mod util;
 
-use std::io::{BufRead, BufReader};
 use std::path::{Path, PathBuf};
-use std::process::{Child, Command, Stdio};
+use std::process::Command;
 use std::sync::OnceLock;
-use std::time::{Duration, Instant};
+use std::time::Duration;
 use util::*;
 
 /// The paper scenario with pre-training cut short, for tests that need a checkpoint quickly.
@@ -193,39 +192,24 @@ fn a_directory_that_holds_a_run_is_refused_unless_forced_and_then_holds_one_run(
     assert!(dir.join("e/walk.gif").exists());
     let before = std::fs::read(dir.join("e/summary.json")).unwrap();
     // A rerun is refused, naming --force, and changes nothing.
-    let o = run(
-        &dir,
-        &[
-            "eval",
-            "--checkpoint",
-            ckpt,
-            "--duration",
-            "3",
-            "--no-pictures",
-            "--out",
-            "e",
-        ],
-    );
+    let short_eval = [
+        "eval",
+        "--checkpoint",
+        ckpt,
+        "--duration",
+        "3",
+        "--no-pictures",
+        "--out",
+        "e",
+    ];
+    let o = run(&dir, &short_eval);
     assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
     assert!(stderr(&o).contains("--force"), "{}", stderr(&o));
     assert_eq!(std::fs::read(dir.join("e/summary.json")).unwrap(), before);
     // With --force the earlier run's files go, so the old pictures are not left beside the
     // new summary; a file that is not a run's output stays.
     std::fs::write(dir.join("e/notes.txt"), "mine").unwrap();
-    let o = run(
-        &dir,
-        &[
-            "eval",
-            "--checkpoint",
-            ckpt,
-            "--duration",
-            "3",
-            "--no-pictures",
-            "--out",
-            "e",
-            "--force",
-        ],
-    );
+    let o = run(&dir, &[&short_eval[..], &["--force"]].concat());
     assert_finished(&o);
     assert!(
         !dir.join("e/walk.gif").exists(),

@@ -5,8 +5,8 @@
 mod util;
 
 use std::path::{Path, PathBuf};
-use std::process::{Command, Stdio};
-use std::time::{Duration, Instant};
+use std::process::Command;
+use std::time::Duration;
 use util::*;
 
 /// The paper scenario with pre-training cut short and learning limited to `hours`, so that

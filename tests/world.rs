@@ -117,12 +117,8 @@ fn bad_world_and_motor_input_is_refused_naming_the_field() {
         ),
     ];
     for (args, named) in cases {
-        let out = dir.join("out");
-        let mut all = vec!["sim".to_string(), "--out".into(), out.display().to_string()];
-        all.extend(args.clone());
-        let refs: Vec<&str> = all.iter().map(|s| s.as_str()).collect();
         let started = std::time::Instant::now();
-        let o = run(&dir, &refs);
+        let (o, out) = run_sim_into_out(&dir, &args);
         assert_eq!(o.status.code(), Some(2), "{args:?}: {}", stderr(&o));
         let err = stderr(&o);
         assert!(

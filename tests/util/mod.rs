@@ -37,6 +37,15 @@ pub fn stderr(o: &Output) -> String {
     String::from_utf8_lossy(&o.stderr).into_owned()
 }
 
+/// `biped sim --out DIR/out` with `args` after it, quietly, in `dir`; the output directory too.
+pub fn run_sim_into_out(dir: &Path, args: &[String]) -> (Output, PathBuf) {
+    let out = dir.join("out");
+    let mut all = vec!["sim".to_string(), "--out".into(), out.display().to_string()];
+    all.extend(args.iter().cloned());
+    let refs: Vec<&str> = all.iter().map(|s| s.as_str()).collect();
+    (run(dir, &refs), out)
+}
+
 /// The run ended as a run does, walked or learned (exit 0) or fell or did not learn (exit 1),
 /// not with an error (exit 2 and above) or a signal.
 pub fn assert_finished(o: &Output) {

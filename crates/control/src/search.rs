@@ -68,9 +68,16 @@ pub struct EpisodeSearch {
     /// since the controller was last confirmed (`None` before the first confirmation).
     #[serde(default)]
     displacement_rad: Option<Vec<f64>>,
-    /// `actor.episode_search.trust_region_rad` (0: none); a setting, so not saved.
-    #[serde(skip)]
+    /// `actor.episode_search.trust_region_rad` (0: none). A setting: saved only when set, so
+    /// that a checkpoint reads back equal to what was saved; on loading, the scenario's value
+    /// wins (`restored`).
+    #[serde(default, skip_serializing_if = "is_zero")]
     trust_region_rad: f64,
+}
+
+/// Whether a setting is 0, its default, which is then left out of a checkpoint.
+fn is_zero(x: &f64) -> bool {
+    *x == 0.0
 }
 
 impl EpisodeSearch {
