@@ -41,15 +41,7 @@ pub fn run(args: EvalArgs, quiet: bool) -> Result<ExitCode> {
     let mut scenario = eval_scenario(&checkpoint, args.common.scenario.as_deref())?;
     apply_world(&mut scenario, &args.world, args.duration)?;
     let seed = args.common.seed.unwrap_or(checkpoint.seed);
-    let out = OutDir::prepare(
-        args.common.out.as_deref(),
-        "eval",
-        &scenario.name,
-        seed,
-        args.common.force,
-        None,
-    )?;
-    out.scenario(&scenario, seed)?;
+    let out = super::shared::prepare_run_dir(&args.common, "eval", &scenario, seed, None)?;
     let mut controller = checkpoint_controller(&checkpoint, args.keep_learning)?;
     let sim = Simulator::new(scenario.robot.clone(), scenario.sim.clone(), seed)?;
     // A skeleton every 0.1 s for the pictures; none when there are no pictures to draw.

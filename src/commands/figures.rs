@@ -129,15 +129,7 @@ fn wanted(only: &Option<Vec<u32>>) -> Result<Vec<u32>> {
 pub fn run(args: FiguresArgs, quiet: bool) -> Result<ExitCode> {
     let wanted = wanted(&args.only)?;
     let (scenario, seed) = scenario_and_seed(&args.common)?;
-    let out = OutDir::prepare(
-        args.common.out.as_deref(),
-        "figures",
-        &scenario.name,
-        seed,
-        args.common.force,
-        None,
-    )?;
-    out.scenario(&scenario, seed)?;
+    let out = super::shared::prepare_run_dir(&args.common, "figures", &scenario, seed, None)?;
     let want = |range: &[u32]| wanted.iter().any(|n| range.contains(n));
     let need_eval = want(&[15, 16, 17, 18, 19, 20, 21, 22, 23]);
     let need_hw = want(&[14]);

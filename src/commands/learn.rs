@@ -46,15 +46,13 @@ pub fn run(args: LearnArgs, quiet: bool) -> Result<ExitCode> {
     if let Some(h) = args.continue_sim_hours {
         scenario.learning.continue_sim_hours = h;
     }
-    let out = OutDir::prepare(
-        args.common.out.as_deref(),
+    let out = super::shared::prepare_run_dir(
+        &args.common,
         "learn",
-        &scenario.name,
+        &scenario,
         seed,
-        args.common.force,
         args.from.as_deref(),
     )?;
-    out.scenario(&scenario, seed)?;
 
     let (checkpoint, pretrain_wall) = match from {
         Some(c) => (c, 0.0),

@@ -8,6 +8,7 @@
 //! (Figures 13, 14 and 24 of section 4.3). The interrupt flag they all hand to the libraries
 //! is `crate::signal`'s.
 
+use crate::cli::Common;
 use crate::output::OutDir;
 use anyhow::{bail, Context, Result};
 use biped_control::checkpoint::{Checkpoint, Stage};
@@ -251,4 +252,26 @@ pub fn sim_worlds(
         }
         Ok(())
     }
+}
+
+/// The output directory of a run of `command` from the common flags (`--out`, `--force`),
+/// prepared (`keep`: a checkpoint inside it that the run starts from and must not remove),
+/// with the scenario and seed the run uses written as `scenario.json`.
+pub fn prepare_run_dir(
+    common: &Common,
+    command: &str,
+    scenario: &Scenario,
+    seed: u64,
+    keep: Option<&Path>,
+) -> Result<OutDir> {
+    let out = OutDir::prepare(
+        common.out.as_deref(),
+        command,
+        &scenario.name,
+        seed,
+        common.force,
+        keep,
+    )?;
+    out.scenario(scenario, seed)?;
+    Ok(out)
 }
