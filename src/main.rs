@@ -17,6 +17,7 @@ mod output;
 mod progress;
 mod signal;
 mod stats;
+mod summary;
 mod sweep;
 
 use clap::Parser;

@@ -9,11 +9,11 @@
 use super::outcome::{learn_once, write_runs, RunResult};
 use crate::cli::BenchArgs;
 use crate::output::OutDir;
+use crate::summary::{self, BenchSummary};
 use crate::sweep::{self, Plan};
 use anyhow::Result;
 use biped_control::Scenario;
 use serde::{Deserialize, Serialize};
-use serde_json::json;
 use std::process::ExitCode;
 
 /// The sweep: one learning run per seed, on the scenario as given.
@@ -92,24 +92,26 @@ impl Plan for BenchPlan {
             .iter()
             .filter(|r| r.sim_hours_to_learn.is_some_and(|h| h <= 1.0))
             .count();
-        let summary = json!({
-            "command": "bench",
-            "seeds": self.seeds,
-            "learned": learned.len(),
-            "learned_within_1_sim_hour": within_hour,
-            "runs": runs.len(),
-            "continue_sim_hours": self.scenario.learning.continue_sim_hours,
-            "median_wall_seconds_learned": median(&walls),
-            "max_wall_seconds_learned": walls.last(),
-            "median_sim_hours_to_learn": median(&hours),
-            "max_sim_hours_to_learn": hours.last(),
-            "median_cost_of_transport_learned": if costs.is_empty() { None } else { Some(median(&costs)) },
-            "max_obstacle_hits_per_step_learned": hits.iter().copied().reduce(f64::max),
-            "mean_robustness_pass_fraction": mean(&robustness),
-            "robustness_episodes_per_case": self.robustness_episodes,
-            "machine_cores": std::thread::available_parallelism().map(|n| n.get()).unwrap_or(1),
-        });
-        out.json("summary.json", &summary)?;
+        let summary = BenchSummary {
+            command: "bench",
+            seeds: self.seeds.clone(),
+            learned_runs: learned.len(),
+            learned_within_1_sim_hour: within_hour,
+            runs: runs.len(),
+            continue_sim_hours: self.scenario.learning.continue_sim_hours,
+            median_wall_seconds_learned: median(&walls),
+            max_wall_seconds_learned: walls.last().copied(),
+            median_sim_hours_to_learn: median(&hours),
+            max_sim_hours_to_learn: hours.last().copied(),
+            median_cost_of_transport_learned: (!costs.is_empty()).then(|| median(&costs)),
+            max_obstacle_hits_per_step_learned: hits.iter().copied().reduce(f64::max),
+            mean_robustness_pass_fraction: mean(&robustness),
+            robustness_episodes_per_case: self.robustness_episodes,
+            machine_cores: std::thread::available_parallelism()
+                .map(|n| n.get())
+                .unwrap_or(1),
+        };
+        summary::write(out, &summary)?;
         eprintln!(
             "{} of {} seeds learned; median wall {:.1} s, median {:.3} simulated h; table in {}",
             learned.len(),

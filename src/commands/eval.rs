@@ -12,27 +12,24 @@
 //! controller and the walk's schedule are always the checkpoint's; `--scenario` changes only
 //! the world walked in (its `robot` and `sim`), and `scenario.json` records exactly that mix.
 
-use super::shared::{apply_world, eval_scenario, load_checkpoint, merge_physics};
+use super::shared::{apply_world, eval_scenario, load_checkpoint};
 use crate::cli::EvalArgs;
 use crate::output::OutDir;
+use crate::summary::{self, EvalSummary, InterruptedEvalSummary, Walks};
 use anyhow::Result;
 use biped_control::checkpoint::Checkpoint;
 use biped_control::episode::{run_episode, EpisodeSummary, Schedule};
 use biped_control::{Controller, Scenario, StepRecord};
 use biped_eval::pictures::walk_pictures;
 use biped_eval::recording::SKELETON_EVERY;
-use biped_eval::summary::{
-    average_walk_s, failure_reasons, falls, obstacle_hits_per_step, posture_intervention_fraction,
-    walk_times_s,
-};
+use biped_eval::summary::{falls, obstacle_hits_per_step, posture_intervention_fraction};
 use biped_eval::{
     checkpoint_controller, checkpoint_schedule, learned_command_figures, walk_figures,
     walk_recorded, weight_n, RecordingSim,
 };
 use biped_robot::Stoppable;
 use biped_sim::gait::GaitMeasures;
-use biped_sim::{Simulator, Skeleton};
-use serde_json::json;
+use biped_sim::{PhysicsSummary, Simulator, Skeleton};
 use std::process::ExitCode;
 
 /// `biped eval` in simulation (`main` sends `eval --hw PORT` to `learn_hw::eval`).
@@ -96,9 +93,7 @@ pub fn run(args: EvalArgs, quiet: bool) -> Result<ExitCode> {
             Err(e) => return Err(interrupted_eval(&out, &walks, e.into())),
         }
     }
-    let mut json = summary_json(&args, seed, &walks, &gait);
-    merge_physics(&mut json, &physics)?;
-    out.json("summary.json", &json)?;
+    summary::write(&out, &eval_summary(&args, seed, &walks, &gait, physics))?;
     report(&walks, &gait, &out);
     // Every walk counts: one fall among them misses the goal.
     Ok(if falls(&walks) > 0 {
@@ -164,45 +159,40 @@ fn write_pictures(
     Ok(())
 }
 
-/// `summary.json` (before the simulator's physics figures are added): every walk, and the
-/// first walk's gait.
-fn summary_json(
+/// `summary.json`: every walk, and the first walk's gait and `physics` (the simulator's energy
+/// and force figures, `energy_j` and `distance_m` among them).
+fn eval_summary(
     args: &EvalArgs,
     seed: u64,
     walks: &[EpisodeSummary],
     gait: &GaitMeasures,
-) -> serde_json::Value {
-    let summary = &walks[0];
-    let falls = falls(walks);
-    json!({
-        "episodes": walks.len(),
-        "walks_s": walk_times_s(walks),
-        "failure_reasons": failure_reasons(walks),
-        "falls": falls,
-        "average_walk_s": average_walk_s(walks),
-        "command": "eval",
-        "keep_learning": args.keep_learning,
-        "checkpoint": args.checkpoint.display().to_string(),
-        "seed": seed,
-        "duration_s": args.duration,
-        "fell": falls > 0,
-        "first_walk_fell": summary.failure.is_some(),
-        "failure_reason": summary.failure.map(|f| f.as_str()),
-        "walk_seconds": summary.walk_s,
-        "distance_m": gait.distance_m,
-        "mean_speed_m_s": gait.mean_speed_m_s,
-        "steps": gait.steps,
-        "step_length_m": gait.step_length_m,
-        "period_s": gait.period_s,
-        "max_step_height_m": gait.max_step_height_m,
-        "leg_support_fraction": gait.leg_support_fraction,
-        "obstacle_hits": summary.obstacle_hits,
-        "obstacle_hits_per_step": obstacle_hits_per_step(summary, gait),
-        "posture_intervention_fraction": posture_intervention_fraction(summary),
-        "energy_j": summary.energy_j,
-        "odometry_m": summary.odometry_m,
-        "desired_distance_m": summary.desired_distance_m,
-    })
+    physics: PhysicsSummary,
+) -> EvalSummary {
+    let first = &walks[0];
+    EvalSummary {
+        command: "eval",
+        walks: Walks::of(walks),
+        keep_learning: args.keep_learning,
+        checkpoint: args.checkpoint.display().to_string(),
+        seed,
+        duration_s: args.duration,
+        first_walk_fell: first.failure.is_some(),
+        failure_reason: first.failure.map(|f| f.as_str()),
+        walk_seconds: first.walk_s,
+        mean_speed_m_s: gait.mean_speed_m_s,
+        steps: gait.steps,
+        step_length_m: gait.step_length_m,
+        period_s: gait.period_s,
+        max_step_height_m: gait.max_step_height_m,
+        leg_support_fraction: gait.leg_support_fraction,
+        obstacle_hits: first.obstacle_hits,
+        obstacle_hits_per_step: obstacle_hits_per_step(first, gait),
+        posture_intervention_fraction: posture_intervention_fraction(first),
+        odometry_m: first.odometry_m,
+        desired_distance_m: first.desired_distance_m,
+        interrupted: false,
+        physics,
+    }
 }
 
 /// The one-line result on stderr.
@@ -235,14 +225,12 @@ fn interrupted_eval(out: &OutDir, walks: &[EpisodeSummary], e: anyhow::Error) ->
     if crate::exit::code_for(&e) != crate::exit::INTERRUPTED {
         return e;
     }
-    let summary = json!({
-        "command": "eval",
-        "interrupted": true,
-        "episodes": walks.len(),
-        "walks_s": walk_times_s(walks),
-        "failure_reasons": failure_reasons(walks),
-    });
-    if let Err(write) = out.json("summary.json", &summary) {
+    let summary = InterruptedEvalSummary {
+        command: "eval",
+        interrupted: true,
+        walks: Walks::of(walks),
+    };
+    if let Err(write) = summary::write(out, &summary) {
         return write;
     }
     crate::exit::Interrupted {

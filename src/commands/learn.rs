@@ -16,6 +16,7 @@ use super::shared::{
 };
 use crate::cli::LearnArgs;
 use crate::output::OutDir;
+use crate::summary::{self, LearnSummary};
 use anyhow::{bail, Result};
 use biped_control::checkpoint::{Checkpoint, Stage};
 use biped_control::learning::{self, Flow, Progress};
@@ -24,7 +25,6 @@ use biped_control::{Controller, Scenario};
 use biped_eval::first_average;
 use biped_robot::Stoppable;
 use biped_sim::Simulator;
-use serde_json::json;
 use std::process::ExitCode;
 use std::time::Instant;
 
@@ -75,8 +75,8 @@ pub fn run(args: LearnArgs, quiet: bool) -> Result<ExitCode> {
     write_learning_figures(&out, &progress, n_avg, false)?;
     let learned = run_learned(&scenario, &progress);
     let walls_s = (wall, pretrain_wall);
-    let summary = summary_json(&args, &scenario, seed, &progress, walls_s, interrupted);
-    out.json("summary.json", &summary)?;
+    let summary = learn_summary(&args, &scenario, seed, &progress, walls_s, interrupted);
+    summary::write(&out, &summary)?;
     if interrupted {
         return Err(crate::exit::Interrupted {
             outputs: format!(
@@ -210,38 +210,38 @@ fn save_checkpoint(
 }
 
 /// `summary.json`; `walls_s` is the whole run's wall time and pre-training's part of it.
-fn summary_json(
+fn learn_summary(
     args: &LearnArgs,
     scenario: &Scenario,
     seed: u64,
     progress: &Progress,
     walls_s: (f64, f64),
     interrupted: bool,
-) -> serde_json::Value {
+) -> LearnSummary {
     let (wall, pretrain_wall) = walls_s;
     let n_avg = scenario.learning.average_episodes;
-    json!({
-        "command": "learn",
-        "robot": "sim",
-        "seed": seed,
-        "learned": run_learned(scenario, progress),
-        "learned_first": progress.learned,
-        "sim_hours_to_learn": progress.walking_s_to_learn.map(|s| s / 3600.0),
-        "confirmation_walks_s": progress.confirmation_walks_s,
-        "continue_sim_hours": scenario.learning.continue_sim_hours,
-        "continued": progress.continued,
-        "final_confirmation_walks_s": progress.final_confirmation_walks_s,
-        "sim_hours": progress.walking_s / 3600.0,
-        "wall_seconds": wall,
-        "pretrain_wall_seconds": pretrain_wall,
-        "learn_wall_seconds": wall - pretrain_wall,
-        "episodes": progress.episodes,
-        "longest_walk_s": progress.longest_walk_s,
-        "average_walk_s": progress.average_walk_s(n_avg),
-        "first_episodes_average_walk_s": first_average(progress, n_avg),
-        "interrupted": interrupted,
-        "resumed_from": args.from.as_ref().map(|p| p.display().to_string()),
-    })
+    LearnSummary {
+        command: "learn",
+        robot: "sim",
+        seed,
+        learned: run_learned(scenario, progress),
+        learned_first: progress.learned,
+        sim_hours_to_learn: progress.walking_s_to_learn.map(|s| s / 3600.0),
+        confirmation_walks_s: progress.confirmation_walks_s.clone(),
+        continue_sim_hours: scenario.learning.continue_sim_hours,
+        continued: progress.continued,
+        final_confirmation_walks_s: progress.final_confirmation_walks_s.clone(),
+        sim_hours: progress.walking_s / 3600.0,
+        wall_seconds: wall,
+        pretrain_wall_seconds: pretrain_wall,
+        learn_wall_seconds: wall - pretrain_wall,
+        episodes: progress.episodes,
+        longest_walk_s: progress.longest_walk_s,
+        average_walk_s: progress.average_walk_s(n_avg),
+        first_episodes_average_walk_s: first_average(progress, n_avg),
+        interrupted,
+        resumed_from: args.from.as_ref().map(|p| p.display().to_string()),
+    }
 }
 
 /// The one-line result on stderr.

@@ -10,16 +10,16 @@
 use super::shared::{eval_scenario, load_checkpoint, scenario_for, write_learning_figures};
 use crate::cli::{EvalArgs, LearnArgs};
 use crate::output::OutDir;
+use crate::summary::{self, EvalHwSummary, LearnHwSummary, Walks};
 use anyhow::{bail, Result};
 use biped_control::checkpoint::{Checkpoint, Stage};
 use biped_control::episode::{EpisodeSummary, Schedule};
 use biped_control::learning::{self, Flow, Progress};
 use biped_control::{ControlError, Controller, Scenario, StepRecord};
-use biped_eval::summary::{average_walk_s, failure_reasons, falls, walk_times_s};
+use biped_eval::summary::{average_walk_s, falls};
 use biped_eval::walk::robot_walk_figure;
 use biped_eval::{checkpoint_controller, checkpoint_schedule, first_average, walk_recorded};
 use biped_hw::{ConsoleOperator, LinkStats, Pacing, Restart, SerialOptions, SerialRobot};
-use serde_json::json;
 use std::path::Path;
 use std::process::ExitCode;
 use std::time::Instant;
@@ -115,7 +115,7 @@ pub fn run(args: LearnArgs, quiet: bool) -> Result<ExitCode> {
     write_learning_figures(&out, &progress, n_avg, true)?;
     let wall_s = started.elapsed().as_secs_f64();
     let summary = learn_summary(&port, seed, &progress, n_avg, wall_s, &stats, interrupted);
-    out.json("summary.json", &summary)?;
+    summary::write(&out, &summary)?;
     if let Err(e) = result {
         if !interrupted {
             return Err(e.into());
@@ -222,26 +222,24 @@ fn learn_summary(
     wall_s: f64,
     stats: &LinkStats,
     interrupted: bool,
-) -> serde_json::Value {
-    json!({
-        "command": "learn",
-        "robot": port.display().to_string(),
-        "seed": seed,
-        "learned": progress.learned,
-        "walking_hours": progress.walking_s / 3600.0,
-        "dead_hours": progress.dead_s / 3600.0,
-        "walking_hours_to_learn": progress.walking_s_to_learn.map(|s| s / 3600.0),
-        "episodes": progress.episodes,
-        "longest_walk_s": progress.longest_walk_s,
-        "average_walk_s": progress.average_walk_s(n_avg),
-        "first_episodes_average_walk_s": first_average(progress, n_avg),
-        "wall_seconds": wall_s,
-        "packets_sent": stats.packets_sent,
-        "packets_lost": stats.packets_lost,
-        "crc_errors": stats.crc_errors,
-        "link": stats,
-        "interrupted": interrupted,
-    })
+) -> LearnHwSummary {
+    LearnHwSummary {
+        command: "learn",
+        robot: port.display().to_string(),
+        seed,
+        learned: progress.learned,
+        walking_hours: progress.walking_s / 3600.0,
+        dead_hours: progress.dead_s / 3600.0,
+        walking_hours_to_learn: progress.walking_s_to_learn.map(|s| s / 3600.0),
+        episodes: progress.episodes,
+        longest_walk_s: progress.longest_walk_s,
+        average_walk_s: progress.average_walk_s(n_avg),
+        first_episodes_average_walk_s: first_average(progress, n_avg),
+        wall_seconds: wall_s,
+        counts: stats.into(),
+        link: *stats,
+        interrupted,
+    }
 }
 
 /// `biped eval --hw PORT`: walks on the robot with learning off and sigma 0, `episodes` times;
@@ -286,8 +284,8 @@ pub fn eval(args: EvalArgs, _quiet: bool) -> Result<ExitCode> {
     stopped?;
     let (table, spec) = robot_walk_figure(&first_walk)?;
     out.figure("walk", &table, &spec)?;
-    let summary = eval_summary(&args, &port, &walks, &stats, interrupted);
-    out.json("summary.json", &summary)?;
+    let summary = eval_summary(&args, &port, seed, &walks, &stats, interrupted);
+    summary::write(&out, &summary)?;
     if interrupted {
         return Err(crate::exit::Interrupted {
             outputs: format!(
@@ -339,23 +337,21 @@ fn walk_on_robot(
 fn eval_summary(
     args: &EvalArgs,
     port: &Path,
+    seed: u64,
     walks: &[EpisodeSummary],
     stats: &LinkStats,
     interrupted: bool,
-) -> serde_json::Value {
-    json!({
-        "command": "eval",
-        "keep_learning": args.keep_learning,
-        "robot": port.display().to_string(),
-        "episodes": walks.len(),
-        "walk_seconds": walk_times_s(walks),
-        "average_walk_s": average_walk_s(walks),
-        "fell": falls(walks) > 0,
-        "failure_reasons": failure_reasons(walks),
-        "dead_time_s": walks.iter().map(|w| w.dead_time_s).sum::<f64>(),
-        "packets_sent": stats.packets_sent,
-        "packets_lost": stats.packets_lost,
-        "crc_errors": stats.crc_errors,
-        "interrupted": interrupted,
-    })
+) -> EvalHwSummary {
+    EvalHwSummary {
+        command: "eval",
+        walks: Walks::of(walks),
+        keep_learning: args.keep_learning,
+        robot: port.display().to_string(),
+        checkpoint: args.checkpoint.display().to_string(),
+        seed,
+        duration_s: args.duration,
+        dead_time_s: walks.iter().map(|w| w.dead_time_s).sum::<f64>(),
+        link: stats.into(),
+        interrupted,
+    }
 }

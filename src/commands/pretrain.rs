@@ -8,11 +8,11 @@
 use super::shared::{interrupted_pretraining, pretrain_in_sim, scenario_and_seed};
 use crate::cli::PretrainArgs;
 use crate::output::OutDir;
+use crate::summary::{self, CpgPhase, PretrainPhases, PretrainSummary};
 use anyhow::Result;
 use biped_control::checkpoint::Checkpoint;
 use biped_control::pretrain::PretrainReport;
 use biped_control::Scenario;
-use serde_json::json;
 use std::process::ExitCode;
 use std::time::Instant;
 
@@ -34,7 +34,7 @@ pub fn run(args: PretrainArgs, quiet: bool) -> Result<ExitCode> {
     };
     let wall = started.elapsed().as_secs_f64();
     out.json("checkpoint.json", &checkpoint)?;
-    out.json("summary.json", &pretrain_summary(&report, wall, seed))?;
+    summary::write(&out, &pretrain_summary(&report, wall, seed))?;
     write_gait_figures(&out, &scenario, &checkpoint, "pretrained")?;
     eprintln!(
         "pre-trained in {wall:.1} s: CPG RMS error {:.4} rad on held-out (S, T); {}",
@@ -45,24 +45,25 @@ pub fn run(args: PretrainArgs, quiet: bool) -> Result<ExitCode> {
 }
 
 /// `summary.json` of `biped pretrain`.
-fn pretrain_summary(report: &PretrainReport, wall_seconds: f64, seed: u64) -> serde_json::Value {
-    json!({
-        "command": "pretrain",
-        "seed": seed,
-        "wall_seconds": wall_seconds,
-        "cpg_rms_error_rad": report.cpg.held_out_rms_error_rad,
-        "phases": {
-            "cpg": {
-                "samples": report.cpg.samples,
-                "final_error": report.cpg.train_rms_error_rad,
-                "error_name": "train_rms_error_rad",
-                "held_out_rms_error_rad": report.cpg.held_out_rms_error_rad,
-                "held_out_points": report.cpg.held_out_points,
+fn pretrain_summary(report: &PretrainReport, wall_seconds: f64, seed: u64) -> PretrainSummary {
+    PretrainSummary {
+        command: "pretrain",
+        seed,
+        wall_seconds,
+        cpg_rms_error_rad: report.cpg.held_out_rms_error_rad,
+        phases: PretrainPhases {
+            cpg: CpgPhase {
+                samples: report.cpg.samples,
+                final_error: report.cpg.train_rms_error_rad,
+                error_name: "train_rms_error_rad",
+                held_out_rms_error_rad: report.cpg.held_out_rms_error_rad,
+                held_out_points: report.cpg.held_out_points,
             },
-            "posture": report.posture,
-            "critics": report.critics,
-        }
-    })
+            posture: report.posture.clone(),
+            critics: report.critics.clone(),
+        },
+        interrupted: false,
+    }
 }
 
 /// Figure 11 and Figures 19-21 for a checkpoint's CPG; `label` names the CPG's curves.

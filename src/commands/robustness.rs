@@ -7,6 +7,7 @@
 use super::shared::{load_checkpoint, run_case};
 use crate::cli::RobustnessArgs;
 use crate::output::OutDir;
+use crate::summary::{self, RobustnessSummary};
 use crate::sweep::{self, Plan};
 use anyhow::Result;
 use biped_control::checkpoint::Checkpoint;
@@ -97,17 +98,17 @@ impl Plan for RobustnessPlan {
     fn finish(&self, out: &OutDir, runs: &[CaseResult]) -> Result<ExitCode> {
         let fraction = robustness::pass_fraction(runs);
         let passed = runs.iter().filter(|r| r.all_passed()).count();
-        out.json(
-            "summary.json",
-            &json!({
-                "command": "robustness",
-                "checkpoint": self.checkpoint_file,
-                "seed": self.seed,
-                "episodes_per_case": self.episodes,
-                "cases": runs.len(),
-                "cases_passed": passed,
-                "pass_fraction": fraction,
-            }),
+        summary::write(
+            out,
+            &RobustnessSummary {
+                command: "robustness",
+                checkpoint: self.checkpoint_file.clone(),
+                seed: self.seed,
+                episodes_per_case: self.episodes,
+                cases: runs.len(),
+                cases_passed: passed,
+                pass_fraction: fraction,
+            },
         )?;
         eprintln!(
             "pass fraction {fraction:.3}: {passed} of {} cases walked every walk; {}",

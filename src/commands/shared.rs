@@ -9,6 +9,7 @@
 //! is `crate::signal`'s.
 
 use crate::output::OutDir;
+use crate::summary::{self, InterruptedPretrainingSummary};
 use anyhow::{bail, Context, Result};
 use biped_control::checkpoint::{Checkpoint, Stage};
 use biped_control::learning::Progress;
@@ -17,7 +18,6 @@ use biped_control::robustness::{self, CaseResult, Learned, CASES};
 use biped_control::{ControlError, Scenario};
 use biped_robot::Stoppable;
 use biped_sim::Simulator;
-use serde_json::json;
 use std::path::Path;
 use std::time::Instant;
 
@@ -114,19 +114,6 @@ pub fn eval_scenario(checkpoint: &Checkpoint, override_path: Option<&Path>) -> R
     Ok(used)
 }
 
-/// Add the simulator's energy and force figures (`biped_sim::PhysicsSummary`) to a summary.
-pub fn merge_physics(
-    summary: &mut serde_json::Value,
-    physics: &biped_sim::PhysicsSummary,
-) -> Result<()> {
-    if let (Some(map), serde_json::Value::Object(extra)) =
-        (summary.as_object_mut(), serde_json::to_value(physics)?)
-    {
-        map.extend(extra);
-    }
-    Ok(())
-}
-
 /// Figure 13 (or 14 on hardware) and Figure 24 from a run's episodes.
 pub fn write_learning_figures(
     out: &OutDir,
@@ -170,7 +157,7 @@ pub fn pretrain_in_sim(
 /// summary says so (there is no checkpoint yet) and the error is an interruption.
 pub fn interrupted_pretraining(
     out: &OutDir,
-    command: &str,
+    command: &'static str,
     seed: u64,
     started: Instant,
     e: anyhow::Error,
@@ -178,15 +165,15 @@ pub fn interrupted_pretraining(
     if crate::exit::code_for(&e) != crate::exit::INTERRUPTED {
         return e;
     }
-    let summary = json!({
-        "command": command,
-        "seed": seed,
-        "interrupted": true,
-        "interrupted_while": "pretraining",
-        "checkpoint": null,
-        "wall_seconds": started.elapsed().as_secs_f64(),
-    });
-    if let Err(write) = out.json("summary.json", &summary) {
+    let summary = InterruptedPretrainingSummary {
+        command,
+        seed,
+        interrupted: true,
+        interrupted_while: "pretraining",
+        checkpoint: None,
+        wall_seconds: started.elapsed().as_secs_f64(),
+    };
+    if let Err(write) = summary::write(out, &summary) {
         return write;
     }
     crate::exit::Interrupted {

@@ -3,15 +3,15 @@
 //! stayed up for the whole duration, 1 when it fell (with `--motors-off` too: the run shows
 //! the fall, the robot did not stand).
 
-use super::shared::{apply_world, merge_physics, scenario_and_seed};
+use super::shared::{apply_world, scenario_and_seed};
 use crate::cli::{FixedController, SimArgs};
 use crate::output::OutDir;
+use crate::summary::{self, SimSummary};
 use anyhow::Result;
 use biped_report::Table;
 use biped_robot::kinematics::angle_from_count;
 use biped_robot::{joints::encoder_names, JointTargets, Readings, Robot, RobotParams, Sensors};
 use biped_sim::{controllers, GroundTruth, Simulator};
-use serde_json::json;
 use std::process::ExitCode;
 use std::time::Instant;
 
@@ -23,7 +23,6 @@ struct Stand {
     fell: Option<(&'static str, f64)>,
     max_posture: f64,
     min_height: f64,
-    energy: f64,
     /// A signal stopped it.
     interrupted: bool,
 }
@@ -73,9 +72,10 @@ pub fn run(args: SimArgs, quiet: bool) -> Result<ExitCode> {
     let sim_s = stand.readings.time_s;
     out.csv("trajectory.csv", &table)?;
     out.scenario(&scenario, seed)?;
-    let mut summary = summary_json(&args, seed, &stand, wall);
-    merge_physics(&mut summary, &sim.physics_summary())?;
-    out.json("summary.json", &summary)?;
+    summary::write(
+        &out,
+        &sim_summary(&args, seed, &stand, wall, sim.physics_summary()),
+    )?;
     if stand.interrupted {
         return Err(crate::exit::Interrupted {
             outputs: format!("{sim_s:.2} s simulated; {}", out.outputs_in()),
@@ -111,7 +111,7 @@ fn stand(
     on_period: &mut dyn FnMut(),
 ) -> Result<Stand> {
     let mut fell = None;
-    let (mut max_posture, mut min_height, mut energy) = (0.0f64, f64::INFINITY, 0.0);
+    let (mut max_posture, mut min_height) = (0.0f64, f64::INFINITY);
     let mut interrupted = false;
     for k in 0..=steps {
         let sensors = Sensors::from_counts(robot_params, &readings.encoder_counts);
@@ -119,7 +119,6 @@ fn stand(
         table.push_row(trajectory_row(robot_params, &readings, &sensors, &truth))?;
         max_posture = max_posture.max(sensors.posture_rad.abs());
         min_height = min_height.min(sensors.body_height_m);
-        energy += readings.energy_j;
         if let Some(f) = sensors.failure(robot_params) {
             fell = Some((f.as_str(), readings.time_s));
             break;
@@ -148,7 +147,6 @@ fn stand(
         fell,
         max_posture,
         min_height,
-        energy,
         interrupted,
     })
 }
@@ -223,23 +221,29 @@ fn trajectory_row(
     row
 }
 
-/// `summary.json` (before the simulator's physics figures are added).
-fn summary_json(args: &SimArgs, seed: u64, stand: &Stand, wall: f64) -> serde_json::Value {
+/// `summary.json`; `physics` the simulator's energy and force figures.
+fn sim_summary(
+    args: &SimArgs,
+    seed: u64,
+    stand: &Stand,
+    wall: f64,
+    physics: biped_sim::PhysicsSummary,
+) -> SimSummary {
     let sim_s = stand.readings.time_s;
-    json!({
-        "command": "sim",
-        "controller": format!("{:?}", args.controller).to_lowercase(),
-        "motors_off": args.motors_off,
-        "seed": seed,
-        "sim_seconds": sim_s,
-        "wall_seconds": wall,
-        "real_time_factor": if wall > 0.0 { sim_s / wall } else { 0.0 },
-        "fell": stand.fell.is_some(),
-        "failure_reason": stand.fell.map(|f| f.0),
-        "failure_time_s": stand.fell.map(|f| f.1),
-        "max_abs_posture_rad": stand.max_posture,
-        "min_body_height_m": stand.min_height,
-        "energy_j": stand.energy,
-        "interrupted": stand.interrupted,
-    })
+    SimSummary {
+        command: "sim",
+        controller: format!("{:?}", args.controller).to_lowercase(),
+        motors_off: args.motors_off,
+        seed,
+        sim_seconds: sim_s,
+        wall_seconds: wall,
+        real_time_factor: if wall > 0.0 { sim_s / wall } else { 0.0 },
+        fell: stand.fell.is_some(),
+        failure_reason: stand.fell.map(|f| f.0),
+        failure_time_s: stand.fell.map(|f| f.1),
+        max_abs_posture_rad: stand.max_posture,
+        min_body_height_m: stand.min_height,
+        interrupted: stand.interrupted,
+        physics,
+    }
 }
