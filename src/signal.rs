@@ -28,3 +28,12 @@ pub fn flag() -> Arc<AtomicBool> {
 pub fn stop_requested() -> bool {
     flag().load(Ordering::SeqCst)
 }
+
+/// What a learning run's progress callback answers: stop once a signal has asked for it.
+pub fn learning_flow() -> biped_control::learning::Flow {
+    if stop_requested() {
+        biped_control::learning::Flow::Stop
+    } else {
+        biped_control::learning::Flow::Continue
+    }
+}

@@ -26,7 +26,7 @@ use crate::cli::FiguresArgs;
 use crate::output::OutDir;
 use anyhow::{bail, Result};
 use biped_control::checkpoint::{Checkpoint, Stage};
-use biped_control::learning::{self, Flow, Progress};
+use biped_control::learning::{self, Progress};
 use biped_control::{Controller, Scenario};
 use biped_eval::{
     checkpoint_controller, checkpoint_schedule, learned_command_figures, learning_figures,
@@ -446,11 +446,7 @@ fn learn_in_sim(
                 p.episodes,
                 p.average_walk_s(n_avg)
             ));
-            Ok(if crate::signal::stop_requested() {
-                Flow::Stop
-            } else {
-                Flow::Continue
-            })
+            Ok(crate::signal::learning_flow())
         },
     );
     if crate::signal::stop_requested() {
@@ -691,11 +687,7 @@ fn hardware_phase(
                 p.dead_s / 3600.0,
                 p.episodes
             ));
-            Ok(if crate::signal::stop_requested() {
-                Flow::Stop
-            } else {
-                Flow::Continue
-            })
+            Ok(crate::signal::learning_flow())
         },
     );
     // Torque off first, whatever happened, as `learn --hw` does.

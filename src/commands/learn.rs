@@ -165,11 +165,7 @@ fn learn_and_save(
                     return Ok(Flow::Stop);
                 }
             }
-            Ok(if crate::signal::stop_requested() {
-                Flow::Stop
-            } else {
-                Flow::Continue
-            })
+            Ok(crate::signal::learning_flow())
         },
     );
     pb.finish_and_clear();

@@ -14,7 +14,7 @@ use crate::summary::{self, EvalHwSummary, LearnHwSummary, Walks};
 use anyhow::{bail, Result};
 use biped_control::checkpoint::{Checkpoint, Stage};
 use biped_control::episode::{EpisodeSummary, Schedule};
-use biped_control::learning::{self, Flow, Progress};
+use biped_control::learning::{self, Progress};
 use biped_control::{ControlError, Controller, Scenario, StepRecord};
 use biped_eval::summary::{average_walk_s, falls};
 use biped_eval::walk::robot_walk_figure;
@@ -202,11 +202,7 @@ fn learn_on_robot(
                 p.episodes,
                 p.average_walk_s(n_avg)
             ));
-            Ok(if crate::signal::stop_requested() {
-                Flow::Stop
-            } else {
-                Flow::Continue
-            })
+            Ok(crate::signal::learning_flow())
         },
     );
     pb.finish_and_clear();
