@@ -91,13 +91,14 @@ pub struct Walks {
 
 impl Walks {
     pub fn of(walks: &[EpisodeSummary]) -> Walks {
+        let falls = falls(walks);
         Walks {
             episodes: walks.len(),
             walks_s: walk_times_s(walks),
             failure_reasons: failure_reasons(walks),
-            falls: falls(walks),
+            falls,
             average_walk_s: average_walk_s(walks),
-            fell: falls(walks) > 0,
+            fell: falls > 0,
         }
     }
 }
