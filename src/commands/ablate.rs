@@ -12,7 +12,9 @@
 //! off: no exploration, no reinforcement update of the CPG or of a guardian, so the CPG
 //! changes only by the supervised copy of the guardians' corrections; the critics still learn,
 //! with nothing to act on); `no_trust_region` (the episode search's moves after a confirmation
-//! unbounded, `actor.episode_search.trust_region_rad` = 0); `randomised` (beyond the paper: the learning episodes walk
+//! unbounded, `actor.episode_search.trust_region_rad` = 0); `no_guardian_reinforcement` (the
+//! posture and height guardians' eq. (1) off, `posture.alpha` = `height.alpha` = 0: they keep
+//! what pre-training taught them); `randomised` (beyond the paper: the learning episodes walk
 //! changed robots and worlds, `learning.randomised`, see `biped_control::randomise`).
 //!
 //! Every run's final controller is walked frozen afterwards (`super::outcome`): cost of
@@ -35,7 +37,7 @@ use biped_control::Scenario;
 use serde::{Deserialize, Serialize};
 use std::process::ExitCode;
 
-pub const VARIANTS: [&str; 12] = [
+pub const VARIANTS: [&str; 13] = [
     "paper",
     "no_guardian_pretraining",
     "no_cpg_pretraining",
@@ -47,6 +49,7 @@ pub const VARIANTS: [&str; 12] = [
     "reinforcement_only",
     "no_reinforcement",
     "no_trust_region",
+    "no_guardian_reinforcement",
     "randomised",
 ];
 
@@ -77,6 +80,11 @@ pub fn variant(base: &Scenario, name: &str) -> Result<(Scenario, bool)> {
         }
         // The episode search unbounded after a confirmation, as the paper's search is.
         "no_trust_region" => s.actor.episode_search.trust_region_rad = 0.0,
+        // The guardians keep what pre-training taught them: eq. (1) off for their actions only.
+        "no_guardian_reinforcement" => {
+            s.posture.alpha = 0.0;
+            s.height.alpha = 0.0;
+        }
         // A named option beyond the paper: learning episodes on changed robots and worlds.
         "randomised" => s.learning.randomised.enabled = true,
         other => bail!(
@@ -350,6 +358,19 @@ mod tests {
             assert!(minor / s.critic_weight_total() < 0.05, "{name}");
         }
         assert!(variant(&base, "no_such_thing").is_err());
+    }
+
+    #[test]
+    fn no_guardian_reinforcement_switches_off_only_the_guardians_eq_1() {
+        let mut base = Scenario::paper();
+        base.posture.alpha = 0.3;
+        base.height.alpha = 0.3;
+        let (s, _) = variant(&base, "no_guardian_reinforcement").unwrap();
+        assert_eq!((s.posture.alpha, s.height.alpha), (0.0, 0.0));
+        let mut back = s.clone();
+        back.posture.alpha = 0.3;
+        back.height.alpha = 0.3;
+        assert_eq!(back, base, "nothing else changes");
     }
 
     #[test]

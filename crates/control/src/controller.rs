@@ -103,6 +103,35 @@ pub struct StepRecord {
     pub obstacle_hit: bool,
 }
 
+/// How the last transition was judged (failures included): the critics, the total critic,
+/// and the scaled reinforcement eq. (1) learned from. See [`Controller::last_judgement`].
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct Judgement {
+    /// What each of the paper's critics said.
+    pub critiques: Critiques,
+    /// The total critic (Figure 10).
+    pub total_critic: f64,
+    /// The scaled total critic; 0 when there was no previous action to learn from.
+    pub r_hat: f64,
+    /// SSR's range after this judgement (rmin, rmax); both 0 under SRV.
+    pub ssr_range: (f64, f64),
+}
+
+/// What each of the paper's four critics (section 3.2) said of one transition, before the
+/// weighting of Figure 10; `None` where the guardian is not registered or gave no critique.
+/// A guardian of role `Other` is not listed (its weight still counts in the total critic).
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct Critiques {
+    /// The posture critic's TD error (eq. 4).
+    pub posture: Option<f64>,
+    /// The height critic's TD error (eq. 4).
+    pub height: Option<f64>,
+    /// The step-obstacle critic's reinforcement.
+    pub step: Option<f64>,
+    /// The energy critic's reinforcement.
+    pub energy: Option<f64>,
+}
+
 /// The learning architecture.
 pub struct Controller {
     /// The central pattern generator.
@@ -127,6 +156,7 @@ pub struct Controller {
     previous_mean: [f64; LEG_JOINTS],
     previous_guarded: bool,
     obstacle_hit: bool,
+    judgement: Judgement,
     last_record: Option<StepRecord>,
     /// Reused every period for the guardians' proposals.
     proposals: Vec<Proposal>,
@@ -183,6 +213,7 @@ impl Controller {
             previous_mean: [0.0; LEG_JOINTS],
             previous_guarded: false,
             obstacle_hit: false,
+            judgement: Judgement::default(),
             last_record: None,
             proposals: Vec::new(),
         };
@@ -340,8 +371,17 @@ impl Controller {
         let mut weighted = 0.0;
         let mut weights = 0.0;
         self.obstacle_hit = false;
+        let mut critiques = Critiques::default();
         for g in &mut self.guardians {
-            if let Some(c) = g.guardian.critique(ctx, failure)? {
+            let critique = g.guardian.critique(ctx, failure)?;
+            match g.guardian.role() {
+                GuardianRole::Posture => critiques.posture = critique,
+                GuardianRole::Height => critiques.height = critique,
+                GuardianRole::StepObstacles => critiques.step = critique,
+                GuardianRole::Energy => critiques.energy = critique,
+                GuardianRole::Other => {}
+            }
+            if let Some(c) = critique {
                 if g.guardian.role() == GuardianRole::StepObstacles && c < 0.0 {
                     self.obstacle_hit = true;
                 }
@@ -356,6 +396,12 @@ impl Controller {
         } else {
             0.0
         };
+        self.judgement = Judgement {
+            critiques,
+            total_critic: total,
+            r_hat: 0.0,
+            ssr_range: (0.0, 0.0),
+        };
         let Some(y) = self.previous_action else {
             return Ok((total, 0.0));
         };
@@ -367,6 +413,10 @@ impl Controller {
                 ExplorationRule::Srv(_) => 0.0,
             }
         };
+        self.judgement.r_hat = r_hat;
+        if let ExplorationRule::Ssr(s) = &self.exploration {
+            self.judgement.ssr_range = (s.r_min(), s.r_max());
+        }
         if self.mode.cpg_learns {
             // With supervised learning from the guardians, their corrections are learned by
             // LMS below, and eq. (1) reinforces only the exploration (y - mu); otherwise eq. (1)
@@ -446,6 +496,12 @@ impl Controller {
             obstacle_hit: self.obstacle_hit,
         });
         Ok(targets)
+    }
+
+    /// How the last transition was judged, the terminal one of a failure included (a
+    /// diagnostic: `crates/control/examples/reinforcement_trace.rs`).
+    pub fn last_judgement(&self) -> &Judgement {
+        &self.judgement
     }
 
     /// The last period's record.
@@ -684,6 +740,44 @@ mod tests {
             "{}",
             r.total_critic
         );
+    }
+
+    #[test]
+    fn the_last_judgement_lists_each_critic_by_role_and_the_ssr_range_it_was_judged_on() {
+        let (mut c, sensors) = bare();
+        c.register(
+            Box::new(Fixed::new(GuardianRole::Posture, None, Some(-0.5))),
+            1.0,
+        );
+        c.register(
+            Box::new(Fixed::new(GuardianRole::Energy, None, Some(0.25))),
+            1.0,
+        );
+        c.register(
+            Box::new(Fixed::new(GuardianRole::Other, None, Some(7.0))),
+            0.0,
+        );
+        c.set_mode(Mode::learning());
+        c.begin_episode(&sensors, &[0.0; LEG_JOINTS]);
+        c.step(&sensors, 0.0, 0.0, 0.25, 0.1).unwrap();
+        // The first period has no action to learn from: r_hat 0.
+        assert_eq!(c.last_judgement().r_hat, 0.0);
+        c.step(&sensors, 0.0, 0.01, 0.26, 0.1).unwrap();
+        let j = *c.last_judgement();
+        let r = *c.last_record().unwrap();
+        assert_eq!(j.critiques.posture, Some(-0.5));
+        assert_eq!(j.critiques.energy, Some(0.25));
+        assert_eq!((j.critiques.height, j.critiques.step), (None, None));
+        assert_eq!(j.total_critic, r.total_critic);
+        assert!((j.total_critic - (-0.125)).abs() < 1e-12);
+        assert_eq!(j.r_hat, r.r_hat);
+        let (r_min, r_max) = j.ssr_range;
+        assert!(r_min <= j.total_critic && j.total_critic <= r_max);
+        // A failure's terminal transition is judged too.
+        c.fail(Some(&sensors), 0.0, 0.02, 0.27, 0.1, FailureReason::Posture)
+            .unwrap();
+        assert_eq!(c.last_judgement().critiques.posture, Some(-0.5));
+        assert_ne!(c.last_judgement().r_hat, 0.0);
     }
 
     #[test]

@@ -35,7 +35,7 @@ pub mod search;
 
 pub use checkpoint::Checkpoint;
 pub use context::StepContext;
-pub use controller::{Controller, Mode, StepRecord};
+pub use controller::{Controller, Critiques, Judgement, Mode, StepRecord};
 pub use error::ControlError;
 pub use guardian::{Guardian, GuardianRole, Proposal};
 pub use scenario::Scenario;

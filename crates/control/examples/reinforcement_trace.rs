@@ -1,0 +1,158 @@
+//! Trace the reinforcement of learning period by period: each critic's judgement, the
+//! total critic r (Figure 10), SSR's range [rmin, rmax] (eqs. 10-13) and the scaled
+//! reinforcement r_hat (eq. 9) that eq. (1) multiplies. The measurement behind the study
+//! of r_hat's sign in results/README.md ("What eq. (1) changes").
+//!
+//! `cargo run --release -p biped-control --example reinforcement_trace -- CHECKPOINT SEED
+//! EPISODES OUT.csv` loads a checkpoint (`biped pretrain --out DIR` writes one), runs
+//! EPISODES learning episodes with everything learning, as `biped learn` does (without its
+//! confirmation walks), and writes one CSV row per judged transition, a failure's terminal
+//! one included. On stderr it prints each episode's walk and, at the end, how often r_hat
+//! was negative and how often its sign agreed with the sign of the TD critics' share of the
+//! total critic, where that share was not negligible (|share| > 1e-3).
+
+use biped_control::checkpoint::Checkpoint;
+use biped_control::learning::{episode_seed, learning_schedule};
+use biped_control::search::episode_reinforcement;
+use biped_control::{Controller, Judgement, Mode, Scenario};
+use biped_robot::{Robot, Sensors};
+use biped_sim::Simulator;
+use std::io::Write;
+
+fn main() -> Result<(), Box<dyn std::error::Error>> {
+    let args: Vec<String> = std::env::args().collect();
+    if args.len() != 5 {
+        return Err("usage: reinforcement_trace CHECKPOINT SEED EPISODES OUT.csv".into());
+    }
+    let text = std::fs::read_to_string(&args[1])?;
+    let checkpoint = Checkpoint::from_json(&args[1], &text)?;
+    let seed: u64 = args[2].parse()?;
+    let episodes: u64 = args[3].parse()?;
+    let s = checkpoint.scenario.clone();
+    let mut controller = Controller::new(&s, seed)?;
+    controller.load(&checkpoint.controller)?;
+    controller.set_mode(Mode::learning());
+    let mut robot = Simulator::new(s.robot.clone(), s.sim.clone(), seed)?;
+    let params = robot.params().clone();
+    let schedule = learning_schedule(&s);
+    let dt = robot.control_period_s();
+    let mut out = std::io::BufWriter::new(std::fs::File::create(&args[4])?);
+    writeln!(
+        out,
+        "episode,time_s,failed,posture_rad,posture_critic,height_critic,step_critic,\
+         energy_critic,total_critic,r_min,r_max,r_hat"
+    )?;
+    let row = |out: &mut dyn Write, e: u64, t: f64, failed: bool, posture: f64, j: &Judgement| {
+        let c = |v: Option<f64>| v.map_or(String::new(), |v| format!("{v:.6e}"));
+        writeln!(
+            out,
+            "{e},{t:.2},{},{posture:.5},{},{},{},{},{:.6e},{:.6e},{:.6e},{:.6e}",
+            failed as u8,
+            c(j.critiques.posture),
+            c(j.critiques.height),
+            c(j.critiques.step),
+            c(j.critiques.energy),
+            j.total_critic,
+            j.ssr_range.0,
+            j.ssr_range.1,
+            j.r_hat
+        )
+    };
+    let mut tally = SignTally::default();
+    for e in 0..episodes {
+        controller.begin_search_episode()?;
+        let mut readings = robot.reset(Some(episode_seed(seed, e)))?.readings;
+        let mut sensors = Sensors::from_counts(&params, &readings.encoder_counts);
+        controller.begin_episode(&sensors, &sensors.joints_rad);
+        let mut k: u64 = 0;
+        let mut critic_sum = 0.0;
+        let walked_s = loop {
+            let t = k as f64 * dt;
+            if t >= schedule.duration_s - 1e-9 {
+                break t;
+            }
+            let step = schedule.step_length_at(t);
+            let targets =
+                controller.step(&sensors, readings.energy_j, t, schedule.phase_at(t), step)?;
+            row(
+                &mut out,
+                e,
+                t,
+                false,
+                sensors.posture_rad,
+                controller.last_judgement(),
+            )?;
+            tally.add(controller.last_judgement(), &s);
+            critic_sum += controller.last_judgement().total_critic;
+            k += 1;
+            let t_next = k as f64 * dt;
+            readings = robot.step(&targets)?;
+            sensors = Sensors::from_counts(&params, &readings.encoder_counts);
+            if let Some(failure) = sensors.failure(&params) {
+                let phase = schedule.phase_at(t_next);
+                let step = schedule.step_length_at(t_next);
+                controller.fail(
+                    Some(&sensors),
+                    readings.energy_j,
+                    t_next,
+                    phase,
+                    step,
+                    failure,
+                )?;
+                row(
+                    &mut out,
+                    e,
+                    t_next,
+                    true,
+                    sensors.posture_rad,
+                    controller.last_judgement(),
+                )?;
+                break t_next;
+            }
+        };
+        // The episode search's reinforcement, as `learn` gives it (no cost-of-transport charge).
+        let target_periods = (s.learning.target_walk_s / dt).round() as u64;
+        controller.end_search_episode(Some(episode_reinforcement(
+            critic_sum,
+            k,
+            target_periods,
+        )))?;
+        eprintln!("episode {e}: walked {walked_s:.1} s");
+    }
+    eprintln!(
+        "{} periods judged; r_hat < 0 on {:.1} %; where the TD critics' share of the total \
+         critic exceeds 1e-3 ({:.1} % of periods), r_hat has its sign on {:.1} %",
+        tally.periods,
+        100.0 * tally.negative as f64 / tally.periods.max(1) as f64,
+        100.0 * tally.td_periods as f64 / tally.periods.max(1) as f64,
+        100.0 * tally.td_agree as f64 / tally.td_periods.max(1) as f64
+    );
+    Ok(())
+}
+
+/// Counts of r_hat's sign over the periods that learned (r_hat judged, not 0).
+#[derive(Default)]
+struct SignTally {
+    periods: u64,
+    negative: u64,
+    td_periods: u64,
+    td_agree: u64,
+}
+
+impl SignTally {
+    fn add(&mut self, j: &Judgement, s: &Scenario) {
+        if j.r_hat == 0.0 {
+            return;
+        }
+        self.periods += 1;
+        self.negative += (j.r_hat < 0.0) as u64;
+        // The share of the total critic (Figure 10's weighted mean) the TD critics carry.
+        let td = (s.critic.posture * j.critiques.posture.unwrap_or(0.0)
+            + s.critic.height * j.critiques.height.unwrap_or(0.0))
+            / s.critic_weight_total();
+        if td.abs() > 1e-3 {
+            self.td_periods += 1;
+            self.td_agree += (td.signum() == j.r_hat.signum()) as u64;
+        }
+    }
+}
