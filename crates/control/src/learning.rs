@@ -178,6 +178,7 @@ fn confirm<R: Robot + ?Sized>(
     controller.set_mode(Mode::evaluation());
     let mut walks = Vec::new();
     let mut all = true;
+    let (mut hits, mut walked_s) = (0u64, 0.0);
     for _ in 0..scenario.learning.confirmation_walks {
         let n = progress.confirmations_run;
         progress.confirmations_run += 1;
@@ -196,13 +197,29 @@ fn confirm<R: Robot + ?Sized>(
             }
         };
         walks.push(summary.walk_s);
+        hits += summary.obstacle_hits;
+        walked_s += summary.walk_s;
         if !progress.record(&summary, target, true) {
             all = false;
             break;
         }
     }
+    all = all && clears_obstacles(hits, walked_s, scenario);
     controller.set_mode(Mode::learning());
     Ok((walks, all))
+}
+
+/// With `learning.confirmation_max_obstacle_hits_per_step` set, whether the confirmation
+/// walks' free foot entered the step obstacles at most that often per step the gait commanded
+/// (`hits` over all of them, two steps a period over their `walked_s`), as `biped bench`
+/// reports a learned controller's hits; always true when the option is off (0).
+fn clears_obstacles(hits: u64, walked_s: f64, scenario: &Scenario) -> bool {
+    let limit = scenario.learning.confirmation_max_obstacle_hits_per_step;
+    if limit <= 0.0 {
+        return true;
+    }
+    let steps = (2.0 * walked_s / scenario.gait.period_s).max(1.0);
+    hits as f64 / steps <= limit
 }
 
 /// Puts the robot into the world of the next episode: called before every episode with the
@@ -349,6 +366,19 @@ mod tests {
             odometry_m: walk_s * 0.1,
             desired_distance_m: walk_s * 0.15,
         }
+    }
+
+    #[test]
+    fn the_clearance_option_counts_hits_per_commanded_step_and_is_off_at_zero() {
+        let mut s = Scenario::paper();
+        // Three 80 s walks at a 1.2 s period: 400 commanded steps.
+        assert!(clears_obstacles(21, 240.0, &s), "off by default");
+        s.learning.confirmation_max_obstacle_hits_per_step = 0.05;
+        assert!(
+            !clears_obstacles(21, 240.0, &s),
+            "21 hits in 400 steps: 5.25 %"
+        );
+        assert!(clears_obstacles(20, 240.0, &s), "20 in 400: 5 %");
     }
 
     #[test]

@@ -619,6 +619,12 @@ pub struct LearningParams {
     /// scenario; `crate::randomise`).
     #[serde(default)]
     pub randomised: RandomisedLearning,
+    /// A named option beyond the paper, off at 0: a confirmation counts only if, over its
+    /// walks, the free foot entered a step obstacle at most this often per commanded step
+    /// (the step critic's hits over the two steps a gait period the walks asked for), so that
+    /// learning goes on until the frozen controller also clears the obstacles.
+    #[serde(default, skip_serializing_if = "crate::search::is_zero")]
+    pub confirmation_max_obstacle_hits_per_step: f64,
 }
 
 impl LearningParams {
@@ -640,6 +646,13 @@ impl LearningParams {
         c.positive("checkpoint_every_sim_s", l.checkpoint_every_sim_s, 1e6, "s")?;
         c.count("confirmation_walks", l.confirmation_walks as u64, 1, 1000)?;
         c.within("continue_sim_hours", l.continue_sim_hours, 0.0, 1000.0, "h")?;
+        c.within(
+            "confirmation_max_obstacle_hits_per_step",
+            l.confirmation_max_obstacle_hits_per_step,
+            0.0,
+            1.0,
+            "hits per step",
+        )?;
         l.randomised.validate(&c.at("randomised"))?;
         Ok(())
     }

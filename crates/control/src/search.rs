@@ -76,7 +76,7 @@ pub struct EpisodeSearch {
 }
 
 /// Whether a setting is 0, its default, which is then left out of a checkpoint.
-fn is_zero(x: &f64) -> bool {
+pub(crate) fn is_zero(x: &f64) -> bool {
     *x == 0.0
 }
 
