@@ -8,8 +8,10 @@
 //! EPISODES learning episodes with everything learning, as `biped learn` does (without its
 //! confirmation walks), and writes one CSV row per judged transition, a failure's terminal
 //! one included. On stderr it prints each episode's walk and, at the end, how often r_hat
-//! was negative and how often its sign agreed with the sign of the TD critics' share of the
-//! total critic, where that share was not negligible (|share| > 1e-3).
+//! was negative (over all, in 10 s windows, and past the posture guardian's threshold), how
+//! often its sign agreed with the TD critics' share of the total critic where that share was
+//! not negligible (|share| > 1e-3), and its correlation with the energy critic and with that
+//! share.
 
 use biped_control::checkpoint::Checkpoint;
 use biped_control::learning::{episode_seed, learning_schedule};
@@ -82,7 +84,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
                 sensors.posture_rad,
                 controller.last_judgement(),
             )?;
-            tally.add(controller.last_judgement(), &s);
+            tally.add(controller.last_judgement(), sensors.posture_rad, &s);
             critic_sum += controller.last_judgement().total_critic;
             k += 1;
             let t_next = k as f64 * dt;
@@ -119,14 +121,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         )))?;
         eprintln!("episode {e}: walked {walked_s:.1} s");
     }
-    eprintln!(
-        "{} periods judged; r_hat < 0 on {:.1} %; where the TD critics' share of the total \
-         critic exceeds 1e-3 ({:.1} % of periods), r_hat has its sign on {:.1} %",
-        tally.periods,
-        100.0 * tally.negative as f64 / tally.periods.max(1) as f64,
-        100.0 * tally.td_periods as f64 / tally.periods.max(1) as f64,
-        100.0 * tally.td_agree as f64 / tally.td_periods.max(1) as f64
-    );
+    tally.report();
     Ok(())
 }
 
@@ -137,15 +132,27 @@ struct SignTally {
     negative: u64,
     td_periods: u64,
     td_agree: u64,
+    /// Periods judged at a posture past the posture guardian's threshold, and of those with
+    /// a negative r_hat.
+    posture_periods: u64,
+    posture_negative: u64,
+    /// The share of negative r_hat in each window of 1000 judged periods (10 s).
+    windows: Vec<f64>,
+    window_negative: u64,
+    window_periods: u64,
+    /// r_hat against the energy critic and against the TD critics' share.
+    with_energy: Correlation,
+    with_td: Correlation,
 }
 
 impl SignTally {
-    fn add(&mut self, j: &Judgement, s: &Scenario) {
+    fn add(&mut self, j: &Judgement, posture_rad: f64, s: &Scenario) {
         if j.r_hat == 0.0 {
             return;
         }
+        let negative = (j.r_hat < 0.0) as u64;
         self.periods += 1;
-        self.negative += (j.r_hat < 0.0) as u64;
+        self.negative += negative;
         // The share of the total critic (Figure 10's weighted mean) the TD critics carry.
         let td = (s.critic.posture * j.critiques.posture.unwrap_or(0.0)
             + s.critic.height * j.critiques.height.unwrap_or(0.0))
@@ -154,5 +161,76 @@ impl SignTally {
             self.td_periods += 1;
             self.td_agree += (td.signum() == j.r_hat.signum()) as u64;
         }
+        if posture_rad.abs() > s.posture.threshold_rad {
+            self.posture_periods += 1;
+            self.posture_negative += negative;
+        }
+        self.window_negative += negative;
+        self.window_periods += 1;
+        if self.window_periods == 1000 {
+            self.windows.push(self.window_negative as f64 / 1000.0);
+            (self.window_negative, self.window_periods) = (0, 0);
+        }
+        self.with_energy.add(j.r_hat, j.critiques.energy.unwrap_or(0.0));
+        self.with_td.add(j.r_hat, td);
+    }
+
+    fn report(&mut self) {
+        let pct = |a: u64, b: u64| 100.0 * a as f64 / b.max(1) as f64;
+        self.windows.sort_by(f64::total_cmp);
+        let quantile = |q: f64| {
+            let n = self.windows.len();
+            if n == 0 {
+                f64::NAN
+            } else {
+                100.0 * self.windows[((q * (n - 1) as f64).round() as usize).min(n - 1)]
+            }
+        };
+        eprintln!(
+            "{} periods judged; r_hat < 0 on {:.1} % (10 s windows: {:.0} % to {:.0} %, 5th to \
+             95th percentile); where the TD critics' share of the total critic exceeds 1e-3 \
+             ({:.1} % of periods), r_hat has its sign on {:.1} %; past the posture threshold \
+             ({:.1} % of periods), r_hat < 0 on {:.1} %; correlation of r_hat with the energy \
+             critic {:.2}, with the TD critics' share {:.2}",
+            self.periods,
+            pct(self.negative, self.periods),
+            quantile(0.05),
+            quantile(0.95),
+            pct(self.td_periods, self.periods),
+            pct(self.td_agree, self.td_periods),
+            pct(self.posture_periods, self.periods),
+            pct(self.posture_negative, self.posture_periods),
+            self.with_energy.value(),
+            self.with_td.value()
+        );
+    }
+}
+
+/// Pearson's correlation from running sums.
+#[derive(Default)]
+struct Correlation {
+    n: f64,
+    x: f64,
+    y: f64,
+    xx: f64,
+    yy: f64,
+    xy: f64,
+}
+
+impl Correlation {
+    fn add(&mut self, x: f64, y: f64) {
+        self.n += 1.0;
+        self.x += x;
+        self.y += y;
+        self.xx += x * x;
+        self.yy += y * y;
+        self.xy += x * y;
+    }
+
+    fn value(&self) -> f64 {
+        let cov = self.xy - self.x * self.y / self.n;
+        let vx = self.xx - self.x * self.x / self.n;
+        let vy = self.yy - self.y * self.y / self.n;
+        cov / (vx * vy).sqrt()
     }
 }
