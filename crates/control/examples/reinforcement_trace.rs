@@ -171,7 +171,8 @@ impl SignTally {
             self.windows.push(self.window_negative as f64 / 1000.0);
             (self.window_negative, self.window_periods) = (0, 0);
         }
-        self.with_energy.add(j.r_hat, j.critiques.energy.unwrap_or(0.0));
+        self.with_energy
+            .add(j.r_hat, j.critiques.energy.unwrap_or(0.0));
         self.with_td.add(j.r_hat, td);
     }
 
