@@ -5,17 +5,17 @@
 //!
 //! `cargo run --release -p biped-control --example reinforcement_trace -- CHECKPOINT SEED
 //! EPISODES OUT.csv` loads a checkpoint (`biped pretrain --out DIR` writes one), runs
-//! EPISODES learning episodes with everything learning, as `biped learn` does (without its
-//! confirmation walks), and writes one CSV row per judged transition, a failure's terminal
-//! one included. On stderr it prints each episode's walk and, at the end, how often r_hat
+//! EPISODES learning episodes with everything learning through `biped learn`'s own
+//! episode (`learning::run_search_episode`; without its confirmation walks, and each
+//! episode from `episode_seed(SEED, e)`), and writes one CSV row per judged transition (the
+//! `judgement` of each `StepRecord`), a failure's terminal one included. On stderr it prints each episode's walk and, at the end, how often r_hat
 //! was negative (over all, in 10 s windows, and past the posture guardian's threshold), how
 //! often its sign agreed with the TD critics' share of the total critic where that share was
 //! not negligible (|share| > 1e-3), and its correlation with the energy critic and with that
 //! share.
 
 use biped_control::checkpoint::Checkpoint;
-use biped_control::learning::{episode_seed, learning_schedule};
-use biped_control::search::episode_reinforcement;
+use biped_control::learning::{episode_seed, learning_schedule, run_search_episode};
 use biped_control::{Controller, Judgement, Mode, Scenario};
 use biped_robot::{Robot, Sensors};
 use biped_sim::Simulator;
@@ -37,7 +37,6 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let mut robot = Simulator::new(s.robot.clone(), s.sim.clone(), seed)?;
     let params = robot.params().clone();
     let schedule = learning_schedule(&s);
-    let dt = robot.control_period_s();
     let mut out = std::io::BufWriter::new(std::fs::File::create(&args[4])?);
     writeln!(
         out,
@@ -62,64 +61,38 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     };
     let mut tally = SignTally::default();
     for e in 0..episodes {
-        controller.begin_search_episode()?;
-        let mut readings = robot.reset(Some(episode_seed(seed, e)))?.readings;
-        let mut sensors = Sensors::from_counts(&params, &readings.encoder_counts);
-        controller.begin_episode(&sensors, &sensors.joints_rad);
-        let mut k: u64 = 0;
-        let mut critic_sum = 0.0;
-        let walked_s = loop {
-            let t = k as f64 * dt;
-            if t >= schedule.duration_s - 1e-9 {
-                break t;
-            }
-            let step = schedule.step_length_at(t);
-            let targets =
-                controller.step(&sensors, readings.energy_j, t, schedule.phase_at(t), step)?;
-            row(
-                &mut out,
-                e,
-                t,
-                false,
-                sensors.posture_rad,
-                controller.last_judgement(),
-            )?;
-            tally.add(controller.last_judgement(), sensors.posture_rad, &s);
-            critic_sum += controller.last_judgement().total_critic;
-            k += 1;
-            let t_next = k as f64 * dt;
-            readings = robot.step(&targets)?;
-            sensors = Sensors::from_counts(&params, &readings.encoder_counts);
-            if let Some(failure) = sensors.failure(&params) {
-                let phase = schedule.phase_at(t_next);
-                let step = schedule.step_length_at(t_next);
-                controller.fail(
-                    Some(&sensors),
-                    readings.energy_j,
-                    t_next,
-                    phase,
-                    step,
-                    failure,
-                )?;
-                row(
-                    &mut out,
-                    e,
-                    t_next,
-                    true,
-                    sensors.posture_rad,
-                    controller.last_judgement(),
-                )?;
-                break t_next;
-            }
-        };
-        // The episode search's reinforcement, as `learn` gives it (no cost-of-transport charge).
-        let target_periods = (s.learning.target_walk_s / dt).round() as u64;
-        controller.end_search_episode(Some(episode_reinforcement(
-            critic_sum,
-            k,
-            target_periods,
-        )))?;
-        eprintln!("episode {e}: walked {walked_s:.1} s");
+        let mut failed = Ok(());
+        // The posture read after each action: at a failure, the failing state's.
+        let mut posture_after = 0.0;
+        let summary = run_search_episode(
+            &mut robot,
+            &mut controller,
+            &s,
+            &schedule,
+            episode_seed(seed, e),
+            &mut |record, readings| {
+                let posture = record.ctx.sensors.posture_rad;
+                posture_after = Sensors::from_counts(&params, &readings.encoder_counts).posture_rad;
+                if failed.is_ok() {
+                    failed = row(
+                        &mut out,
+                        e,
+                        record.ctx.time_s,
+                        false,
+                        posture,
+                        &record.judgement,
+                    );
+                }
+                tally.add(&record.judgement, posture, &s);
+            },
+        )?;
+        failed?;
+        if summary.failure.is_some() {
+            // The terminal transition's judgement (run_episode's `fail`), at the failing state.
+            let (t, judgement) = (summary.walk_s, controller.last_judgement());
+            row(&mut out, e, t, true, posture_after, judgement)?;
+        }
+        eprintln!("episode {e}: walked {:.1} s", summary.walk_s);
     }
     tally.report();
     Ok(())

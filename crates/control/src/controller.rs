@@ -90,11 +90,10 @@ pub struct StepRecord {
     /// The joint targets sent, rad: y clamped to the command limits, rate-limited and
     /// low-pass filtered.
     pub targets_rad: [f64; LEG_JOINTS],
-    /// The total critic of the transition into this state, and its scaled value.
-    pub total_critic: f64,
-    /// The scaled total critic (r_hat: eq. 9 for SSR, (r - r_bar) / sigma for SRV) the previous
-    /// action learned from; 0 at an episode's first period.
-    pub r_hat: f64,
+    /// How the transition into this state was judged: each critic, the total critic and its
+    /// scaled value r_hat (eq. 9 for SSR, (r - r_bar) / sigma for SRV) the previous action
+    /// learned from (0 at an episode's first period).
+    pub judgement: Judgement,
     /// The standard deviation y was drawn with, rad.
     pub sigma_rad: f64,
     /// Whether the posture guardian intervened at this state.
@@ -367,7 +366,7 @@ impl Controller {
         &mut self,
         ctx: &StepContext,
         failure: Option<FailureReason>,
-    ) -> Result<(f64, f64), ControlError> {
+    ) -> Result<(), ControlError> {
         let mut weighted = 0.0;
         let mut weights = 0.0;
         self.obstacle_hit = false;
@@ -403,7 +402,7 @@ impl Controller {
             ssr_range: (0.0, 0.0),
         };
         let Some(y) = self.previous_action else {
-            return Ok((total, 0.0));
+            return Ok(());
         };
         let r_hat = if self.mode.exploration_learns {
             self.exploration.observe(total)?
@@ -446,7 +445,7 @@ impl Controller {
                 }
             }
         }
-        Ok((total, r_hat))
+        Ok(())
     }
 
     /// One control period: read (the sensors computed from the readings, and the energy
@@ -461,7 +460,7 @@ impl Controller {
     ) -> Result<[f64; LEG_JOINTS], ControlError> {
         self.history.push(sensors.posture_rad);
         let mut ctx = self.context(*sensors, time_s, phase, step_length_m, energy_j);
-        let (total, r_hat) = self.judge_and_learn(&ctx, None)?;
+        self.judge_and_learn(&ctx, None)?;
         ctx.cpg_rad = self.cpg.output(phase, self.period_s, step_length_m)?;
         let mut proposals = std::mem::take(&mut self.proposals);
         proposals.clear();
@@ -489,8 +488,7 @@ impl Controller {
             ctx,
             action_rad: y,
             targets_rad: targets,
-            total_critic: total,
-            r_hat,
+            judgement: self.judgement,
             sigma_rad: sigma,
             posture_acting,
             obstacle_hit: self.obstacle_hit,
@@ -736,9 +734,9 @@ mod tests {
         let r = one_period(&mut c, &sensors);
         // A weight of 0 leaves a critic out of the total.
         assert!(
-            (r.total_critic - (-3.0 + 0.5) / 4.0).abs() < 1e-12,
+            (r.judgement.total_critic - (-3.0 + 0.5) / 4.0).abs() < 1e-12,
             "{}",
-            r.total_critic
+            r.judgement.total_critic
         );
     }
 
@@ -768,9 +766,8 @@ mod tests {
         assert_eq!(j.critiques.posture, Some(-0.5));
         assert_eq!(j.critiques.energy, Some(0.25));
         assert_eq!((j.critiques.height, j.critiques.step), (None, None));
-        assert_eq!(j.total_critic, r.total_critic);
+        assert_eq!(j, r.judgement, "the step's record carries its judgement");
         assert!((j.total_critic - (-0.125)).abs() < 1e-12);
-        assert_eq!(j.r_hat, r.r_hat);
         let (r_min, r_max) = j.ssr_range;
         assert!(r_min <= j.total_critic && j.total_critic <= r_max);
         // A failure's terminal transition is judged too.

@@ -24,12 +24,12 @@
 //! last `learning.average_episodes` episodes, every episode counted, failed or not, because a
 //! walk's length up to its failure is what the curve measures.
 
-use crate::controller::{Controller, Mode};
+use crate::controller::{Controller, Mode, StepRecord};
 use crate::episode::{run_episode, EpisodeSummary, Schedule};
 use crate::error::ControlError;
 use crate::scenario::Scenario;
 use crate::search::{episode_reinforcement, sensed_cost_of_transport};
-use biped_robot::{FailureReason, Robot};
+use biped_robot::{FailureReason, Readings, Robot};
 use serde::{Deserialize, Serialize};
 
 /// One episode of the learning run.
@@ -269,7 +269,14 @@ pub fn learn<R: Robot + ?Sized>(
         let start = begin_learning_episode(
             robot, controller, scenario, seed, progress, continuing, world,
         )?;
-        let summary = run_search_episode(robot, controller, scenario, &schedule, start)?;
+        let summary = run_search_episode(
+            robot,
+            controller,
+            scenario,
+            &schedule,
+            start,
+            &mut |_, _| {},
+        )?;
         let reached = progress.record(&summary, target, false);
         if reached && !progress.learned {
             world(robot, scenario)?;
@@ -316,19 +323,28 @@ fn begin_learning_episode<R: Robot + ?Sized>(
 
 /// Run one learning episode from seed `start` as a trial of the episode search, and end the
 /// trial with the episode's reinforcement (less the cost-of-transport charge, if weighted).
-fn run_search_episode<R: Robot + ?Sized>(
+/// `observe` sees every control period's record, as in [`run_episode`].
+pub fn run_search_episode<R: Robot + ?Sized>(
     robot: &mut R,
     controller: &mut Controller,
     scenario: &Scenario,
     schedule: &Schedule,
     start: u64,
+    observe: &mut dyn FnMut(&StepRecord, &Readings),
 ) -> Result<EpisodeSummary, ControlError> {
     let target = scenario.learning.target_walk_s;
     controller.begin_search_episode()?;
     let mut critic_sum = 0.0;
-    let result = run_episode(robot, controller, schedule, start, &mut |record, _| {
-        critic_sum += record.total_critic
-    });
+    let result = run_episode(
+        robot,
+        controller,
+        schedule,
+        start,
+        &mut |record, readings| {
+            critic_sum += record.judgement.total_critic;
+            observe(record, readings);
+        },
+    );
     let summary = match result {
         Ok(s) => s,
         Err(e) => {

@@ -369,7 +369,7 @@ fn pretrain_critics<R: Robot + ?Sized>(
                 ctl.set_mode(mode);
             }
             if done > 0.8 {
-                abs_sum += r.total_critic.abs();
+                abs_sum += r.judgement.total_critic.abs();
                 count += 1;
             }
         },

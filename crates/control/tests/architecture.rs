@@ -177,7 +177,7 @@ fn the_total_critic_is_the_weighted_average_of_the_critics() {
     let sensors = context(0.0, 0.85).sensors;
     c.begin_episode(&sensors, &[0.0; 6]);
     c.step(&sensors, 0.0, 0.0, 0.0, 0.0).unwrap();
-    let total = c.last_record().unwrap().total_critic;
+    let total = c.last_record().unwrap().judgement.total_critic;
     assert!(
         (total - (3.0 * -1.0 + 1.0 * 0.5) / 4.0).abs() < 1e-12,
         "{total}"
