@@ -91,11 +91,19 @@ pub struct WorldArgs {
     /// An uneven ground under the feet and wheels, heights within +- A metres (seeded).
     #[arg(long, value_name = "A")]
     pub ground_roughness_m: Option<f64>,
+    /// Miscalibrate both ankle encoders: they read 0 where the ankle is at R rad (at most
+    /// 0.2 either way), so the PID holds each ankle R from its command.
+    #[arg(long, value_name = "R", allow_negative_numbers = true)]
+    pub ankle_encoder_zero_rad: Option<f64>,
 }
 
 impl WorldArgs {
-    /// Apply the flags to a scenario's world; the caller validates the result.
-    pub fn apply(&self, world: &mut biped_robot::World) {
+    /// Apply the flags to a scenario's simulator section; the caller validates the result.
+    pub fn apply(&self, sim: &mut biped_robot::SimParams) {
+        if let Some(r) = self.ankle_encoder_zero_rad {
+            sim.imperfections.ankle_encoder_zero_rad = r;
+        }
+        let world = &mut sim.world;
         if !self.pushes.is_empty() {
             world.pushes = self.pushes.clone();
         }

@@ -97,6 +97,10 @@ fn bad_world_and_motor_input_is_refused_naming_the_field() {
             "sim.world.slope_deg",
         ),
         (
+            vec!["--ankle-encoder-zero-rad".into(), "0.25".into()],
+            "sim.imperfections.ankle_encoder_zero_rad",
+        ),
+        (
             scenario("slope.json", |v| {
                 v["sim"]["world"]["slope_deg"] = 20.0.into()
             }),

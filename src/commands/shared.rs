@@ -29,7 +29,7 @@ pub fn scenario_and_seed(common: &crate::cli::Common) -> Result<(Scenario, u64)>
     Ok((scenario, seed))
 }
 
-/// Apply `--push`, `--slope-deg` and `--ground-roughness-m` to a scenario and check the result
+/// Apply `--push`, `--slope-deg`, `--ground-roughness-m` and `--ankle-encoder-zero-rad` to a scenario and check the result
 /// as the scenario's own values are checked: the world's ranges, and every push inside a run
 /// of `duration_s`.
 pub fn apply_world(
@@ -37,9 +37,15 @@ pub fn apply_world(
     world: &crate::cli::WorldArgs,
     duration_s: f64,
 ) -> Result<()> {
-    let label = "the command line (--push, --slope-deg, --ground-roughness-m)";
-    world.apply(&mut scenario.sim.world);
-    let check = biped_robot::Check::new(label).at("sim").at("world");
+    let label =
+        "the command line (--push, --slope-deg, --ground-roughness-m, --ankle-encoder-zero-rad)";
+    world.apply(&mut scenario.sim);
+    let check = biped_robot::Check::new(label).at("sim");
+    scenario
+        .sim
+        .imperfections
+        .validate(&check.at("imperfections"))?;
+    let check = check.at("world");
     scenario.sim.world.validate(&check)?;
     scenario.sim.world.check_pushes_within(&check, duration_s)?;
     Ok(())

@@ -29,6 +29,17 @@ pub struct Imperfections {
     /// rigid. The bending moves the handle off its nominal height, which the encoder
     /// kinematics assume constant.
     pub handle_stiffness_n_per_m: f64,
+    /// Zero error of both ankle encoders: they read 0 where the ankle is at this angle (a
+    /// calibration error, signed like the joint angle). The PID then holds each ankle this
+    /// far from its commanded angle, and the controller reads the ankle this much short.
+    /// Posture and height, read at the hand and shoulder, are untouched. Not in the paper; a
+    /// measure of how much ankle error a learned gait tolerates (results/README.md).
+    #[serde(default, skip_serializing_if = "is_zero")]
+    pub ankle_encoder_zero_rad: f64,
+}
+
+fn is_zero(x: &f64) -> bool {
+    *x == 0.0
 }
 
 impl Default for Imperfections {
@@ -40,11 +51,17 @@ impl Default for Imperfections {
             left_leg_length_scale: 1.0,
             left_leg_mass_scale: 1.0,
             handle_stiffness_n_per_m: 0.0,
+            ankle_encoder_zero_rad: 0.0,
         }
     }
 }
 
 impl Imperfections {
+    /// Checks each imperfection's range; `c` is the imperfections section.
+    pub fn validate(&self, c: &Check) -> Result<(), ScenarioError> {
+        validate_imperfection_ranges(c, self)
+    }
+
     /// True when every imperfection is at its default (zero, or one for the scales): the model
     /// robot.
     pub fn is_none(&self) -> bool {
@@ -285,6 +302,13 @@ fn validate_imperfection_ranges(c: &Check, i: &Imperfections) -> Result<(), Scen
     )?;
     c.within("command_latency_s", i.command_latency_s, 0.0, 0.5, "s")?;
     c.within("backlash_rad", i.backlash_rad, 0.0, 0.2, "rad")?;
+    c.within(
+        "ankle_encoder_zero_rad",
+        i.ankle_encoder_zero_rad,
+        -0.2,
+        0.2,
+        "rad",
+    )?;
     c.within(
         "left_leg_length_scale",
         i.left_leg_length_scale,

@@ -29,8 +29,8 @@ use biped_robot::kinematics::{angle_from_count, count_from_angle, FootPose};
 use biped_robot::params::{AmplifierParams, MotorParams, RobotParams};
 use biped_robot::sim_params::SimParams;
 use biped_robot::{
-    joint_at, JointTargets, Readings, Reset, Robot, RobotError, Status, ENCODERS, HAND, LEG_JOINTS,
-    SHOULDER,
+    joint_at, JointKind, JointTargets, Readings, Reset, Robot, RobotError, Status, ENCODERS, HAND,
+    LEG_JOINTS, SHOULDER,
 };
 use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
@@ -383,7 +383,8 @@ impl Simulator {
         let pid_dt = self.pid_every as f64 * dt;
         for (i, &(p, c)) in CHAIN_JOINTS.iter().enumerate() {
             // The PID reads the joint-axle encoder, quantised like every reading.
-            let measured = angle_from_count(count_from_angle(wrap(angle[c] - angle[p]), cpr), cpr);
+            let axle_rad = wrap(angle[c] - angle[p]) - self.encoder_zero_rad(i);
+            let measured = angle_from_count(count_from_angle(axle_rad, cpr), cpr);
             self.voltages_v[i] =
                 self.pids[i].update(self.targets_rad[i], measured, pid_dt, self.saturation[i]);
         }
@@ -503,13 +504,23 @@ fn torque_through_backlash(
 }
 
 impl Simulator {
+    /// The angle at which encoder `i` reads zero: the ankles' calibration error
+    /// (`imperfections.ankle_encoder_zero_rad`), 0 for every other encoder.
+    fn encoder_zero_rad(&self, i: usize) -> f64 {
+        if i < LEG_JOINTS && joint_at(i).1 == JointKind::Ankle {
+            self.sim.imperfections.ankle_encoder_zero_rad
+        } else {
+            0.0
+        }
+    }
+
     /// What the sensors read now: quantised (and, with imperfections, noisy) encoders.
     fn readings(&mut self, energy_j: f64) -> Readings {
         let cpr = self.robot.encoder_counts_per_rev;
         let angles = self.joint_angles_rad();
         let mut counts = [0i32; ENCODERS];
-        for (count, angle) in counts.iter_mut().zip(angles) {
-            *count = count_from_angle(angle, cpr);
+        for (i, (count, angle)) in counts.iter_mut().zip(angles).enumerate() {
+            *count = count_from_angle(angle - self.encoder_zero_rad(i), cpr);
             if let Some(noise) = &self.noise {
                 *count += noise.sample(&mut self.rng).round() as i32;
             }

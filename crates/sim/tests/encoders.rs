@@ -137,3 +137,36 @@ fn the_knee_stop_holds_when_swaying_into_it() {
         "the knees really moved: deepest {deepest} rad"
     );
 }
+
+#[test]
+fn an_ankle_zero_error_offsets_the_ankle_readings_and_the_held_ankle_angle_and_nothing_else() {
+    let zero_rad = 0.02;
+    let (robot, mut sim_params) = common::paper_params();
+    sim_params.imperfections.ankle_encoder_zero_rad = zero_rad;
+    let (mut sim, _, standing) = common::standing_with(robot.clone(), sim_params, common::SEED);
+    let resolution = TAU / robot.encoder_counts_per_rev as f64;
+    let mut readings = sim.step(&standing).unwrap();
+    for _ in 0..common::periods(&sim, 2.0) {
+        readings = sim.step(&standing).unwrap();
+    }
+    let exact = sim.joint_angles_rad();
+    for (i, (&count, &angle)) in readings.encoder_counts.iter().zip(&exact).enumerate() {
+        let ankle = i < LEG_JOINTS && biped_robot::joint_at(i).1 == JointKind::Ankle;
+        let expected_rad = if ankle { angle - zero_rad } else { angle };
+        let off = (count as f64 * resolution - expected_rad).abs();
+        assert!(
+            off <= 0.5 * resolution + 1e-6,
+            "encoder {i}: count {count} is {off} rad from {expected_rad} (ankle: {ankle})"
+        );
+    }
+    // The PID holds what its encoder reads at the command, so each ankle stands `zero_rad`
+    // away from the standing command (within a few counts of servo error under load).
+    for leg in Leg::BOTH {
+        let j = joint_index(leg, JointKind::Ankle);
+        let held_rad = exact[j] - standing[j];
+        assert!(
+            (held_rad - zero_rad).abs() < 4.0 * resolution,
+            "{leg:?} ankle held {held_rad} rad from its command, expected about {zero_rad}"
+        );
+    }
+}
