@@ -9,12 +9,16 @@ can be pushed before it falls; slopes, backlash, an uneven floor and a heavier c
 the ankles off by comparable angles (results/README.md, issue 10).
 
     python3 scripts/ankle_zero_tolerance.py target/release/biped out.csv CHECKPOINT...
+    python3 scripts/ankle_zero_tolerance.py --summary out.csv...
 
-Each eval writes into a temporary directory that is removed afterwards.
+Each eval writes into a temporary directory that is removed afterwards. `--summary` reads
+such CSVs and prints, per zero error, how many controllers walked all three walks and the
+median of their shortest walks.
 """
 
 import csv
 import json
+import statistics
 import subprocess
 import sys
 import tempfile
@@ -39,7 +43,26 @@ def walks_s(biped: str, checkpoint: str, zero_rad: float) -> list:
             return json.load(f)["walks_s"]
 
 
+def summary(paths: list) -> None:
+    """Per zero error: the controllers that walked every walk, and the median shortest walk."""
+    for path in paths:
+        with open(path) as f:
+            rows = list(csv.DictReader(f))
+        controllers = len({r["checkpoint"] for r in rows})
+        print(f"{path}: {controllers} controllers")
+        for z in sorted({float(r["ankle_encoder_zero_rad"]) for r in rows}):
+            at = [r for r in rows if float(r["ankle_encoder_zero_rad"]) == z]
+            walked = sum(int(r["passed"]) for r in at)
+            shortest = statistics.median(
+                min(float(r[f"walk{i + 1}_s"]) for i in range(WALKS)) for r in at)
+            print(f"  {z:+.3f} rad: {walked} of {len(at)} walk every walk; "
+                  f"median shortest walk {shortest:.1f} s")
+
+
 def main() -> int:
+    if len(sys.argv) >= 3 and sys.argv[1] == "--summary":
+        summary(sys.argv[2:])
+        return 0
     if len(sys.argv) < 4:
         print(__doc__, file=sys.stderr)
         return 2
