@@ -11,7 +11,9 @@
 //! thirteen kinds below, drawn uniformly, with a magnitude uniform between none and the
 //! setting's largest (either sign where the setting is two-sided). One change at a time keeps
 //! a fall attributable and the walks learnable; every change at once at its full size is a
-//! robot no one builds.
+//! robot no one builds. One exception, off by default: `ankle_encoder_zero_rad` miscalibrates
+//! the ankles of every changed episode on top of its one change (results/README.md measured
+//! that the learned gait falls with its ankles 0.02 rad off, and tried teaching it this way).
 //!
 //! The draw is seeded by the episode's start seed, so the two episodes of an episode-search
 //! pair (which share that seed) walk the same changed robot and differ by the search's sign
@@ -62,6 +64,11 @@ pub struct RandomisedLearning {
     pub slope_deg: f64,
     /// Uneven ground amplitude, up to this.
     pub ground_roughness_m: f64,
+    /// Ankle encoders miscalibrated by a draw uniform in +- this, in every changed episode
+    /// on top of its one change (an independent draw; 0, the default, draws nothing). It
+    /// teaches the gait the ankle window results/README.md measures; off unless set.
+    #[serde(default, skip_serializing_if = "crate::search::is_zero")]
+    pub ankle_encoder_zero_rad: f64,
 }
 
 impl Default for RandomisedLearning {
@@ -84,6 +91,7 @@ impl Default for RandomisedLearning {
             push_speed_change_m_s: 0.1,
             slope_deg: 2.0,
             ground_roughness_m: 0.005,
+            ankle_encoder_zero_rad: 0.0,
         }
     }
 }
@@ -135,6 +143,13 @@ impl RandomisedLearning {
             0.0,
             0.02,
             "m",
+        )?;
+        c.within(
+            "ankle_encoder_zero_rad",
+            self.ankle_encoder_zero_rad,
+            0.0,
+            0.1,
+            "rad",
         )
     }
 
@@ -151,6 +166,12 @@ impl RandomisedLearning {
         let mut rng = ChaCha8Rng::seed_from_u64(start_seed ^ 0x7A_4D_0B_15_ED_5C_A1_E5);
         if rng.random::<f64>() < self.nominal_share {
             return s;
+        }
+        if self.ankle_encoder_zero_rad > 0.0 {
+            // Its own stream, so that the one change drawn below is the same with it or without.
+            let mut ankle = ChaCha8Rng::seed_from_u64(start_seed ^ 0x0A_2C_1E_5E_ED_0F_F5_E7);
+            s.sim.imperfections.ankle_encoder_zero_rad =
+                (2.0 * ankle.random::<f64>() - 1.0) * self.ankle_encoder_zero_rad;
         }
         let kind = rng.random_range(0..13u32);
         let u: f64 = rng.random();
@@ -247,5 +268,35 @@ mod tests {
         assert_eq!(changed_kinds.len(), 4);
         assert!(settings.applies(true) && !settings.applies(false));
         assert!(!RandomisedLearning::default().applies(true));
+    }
+
+    #[test]
+    fn an_ankle_range_miscalibrates_every_changed_episode_and_leaves_its_one_change_alone() {
+        let base = Scenario::paper();
+        let without = RandomisedLearning {
+            enabled: true,
+            ..RandomisedLearning::default()
+        };
+        let with = RandomisedLearning {
+            ankle_encoder_zero_rad: 0.015,
+            ..without.clone()
+        };
+        let (mut changed, mut negative) = (0, 0);
+        for seed in 0..200u64 {
+            let (a, mut b) = (without.draw(&base, seed), with.draw(&base, seed));
+            let zero = b.sim.imperfections.ankle_encoder_zero_rad;
+            if a == base {
+                assert_eq!(b, base, "seed {seed}: a nominal episode stays nominal");
+                continue;
+            }
+            changed += 1;
+            negative += (zero < 0.0) as u32;
+            assert!(zero != 0.0 && zero.abs() <= 0.015, "seed {seed}: {zero}");
+            b.validate("an ankle-randomised episode").unwrap();
+            b.sim.imperfections.ankle_encoder_zero_rad = 0.0;
+            assert_eq!(a, b, "seed {seed}: the same one change besides the ankles");
+        }
+        // Both signs drawn (binomial, about 150 changed draws).
+        assert!(changed > 100 && negative > changed / 4 && negative < 3 * changed / 4);
     }
 }
