@@ -29,9 +29,9 @@ pub fn scenario_and_seed(common: &crate::cli::Common) -> Result<(Scenario, u64)>
     Ok((scenario, seed))
 }
 
-/// Apply `--push`, `--slope-deg`, `--ground-roughness-m` and `--ankle-encoder-zero-rad` to a scenario and check the result
-/// as the scenario's own values are checked: the world's ranges, and every push inside a run
-/// of `duration_s`.
+/// Apply `--push`, `--slope-deg`, `--ground-roughness-m` and `--ankle-encoder-zero-rad` to a
+/// scenario and check the result as the scenario's own values are checked: the imperfections'
+/// and the world's ranges, and every push inside a run of `duration_s`.
 pub fn apply_world(
     scenario: &mut Scenario,
     world: &crate::cli::WorldArgs,
