@@ -67,7 +67,7 @@ pub struct RandomisedLearning {
     /// Ankle encoders miscalibrated by a draw uniform in +- this, in every changed episode
     /// on top of its one change (an independent draw; 0, the default, draws nothing). It
     /// teaches the gait the ankle window results/README.md measures; off unless set.
-    #[serde(default, skip_serializing_if = "crate::search::is_zero")]
+    #[serde(default, skip_serializing_if = "biped_robot::validate::is_zero")]
     pub ankle_encoder_zero_rad: f64,
 }
 

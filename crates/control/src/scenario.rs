@@ -623,7 +623,7 @@ pub struct LearningParams {
     /// walks, the free foot entered a step obstacle at most this often per commanded step
     /// (the step critic's hits over the two steps a gait period the walks asked for), so that
     /// learning goes on until the frozen controller also clears the obstacles.
-    #[serde(default, skip_serializing_if = "crate::search::is_zero")]
+    #[serde(default, skip_serializing_if = "biped_robot::validate::is_zero")]
     pub confirmation_max_obstacle_hits_per_step: f64,
 }
 

@@ -71,13 +71,8 @@ pub struct EpisodeSearch {
     /// `actor.episode_search.trust_region_rad` (0: none). A setting: saved only when set, so
     /// that a checkpoint reads back equal to what was saved; on loading, the scenario's value
     /// wins (`restored`).
-    #[serde(default, skip_serializing_if = "is_zero")]
+    #[serde(default, skip_serializing_if = "biped_robot::validate::is_zero")]
     trust_region_rad: f64,
-}
-
-/// Whether a setting is 0, its default, which is then left out of a checkpoint.
-pub(crate) fn is_zero(x: &f64) -> bool {
-    *x == 0.0
 }
 
 impl EpisodeSearch {

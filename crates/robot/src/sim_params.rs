@@ -34,12 +34,8 @@ pub struct Imperfections {
     /// far from its commanded angle, and the controller reads the ankle this much short.
     /// Posture and height, read at the hand and shoulder, are untouched. Not in the paper; a
     /// measure of how much ankle error a learned gait tolerates (results/README.md).
-    #[serde(default, skip_serializing_if = "is_zero")]
+    #[serde(default, skip_serializing_if = "crate::validate::is_zero")]
     pub ankle_encoder_zero_rad: f64,
-}
-
-fn is_zero(x: &f64) -> bool {
-    *x == 0.0
 }
 
 impl Default for Imperfections {
@@ -57,9 +53,48 @@ impl Default for Imperfections {
 }
 
 impl Imperfections {
-    /// Checks each imperfection's range; `c` is the imperfections section.
+    /// Checks each imperfection's range; `c` is the imperfections section. The handle
+    /// stiffness's lower bound for non-rigid bars is checked by `SimParams::validate`, after
+    /// the world section.
     pub fn validate(&self, c: &Check) -> Result<(), ScenarioError> {
-        validate_imperfection_ranges(c, self)
+        c.within(
+            "encoder_noise_counts",
+            self.encoder_noise_counts,
+            0.0,
+            100.0,
+            "counts",
+        )?;
+        c.within("command_latency_s", self.command_latency_s, 0.0, 0.5, "s")?;
+        c.within("backlash_rad", self.backlash_rad, 0.0, 0.2, "rad")?;
+        c.within(
+            "ankle_encoder_zero_rad",
+            self.ankle_encoder_zero_rad,
+            -0.2,
+            0.2,
+            "rad",
+        )?;
+        c.within(
+            "left_leg_length_scale",
+            self.left_leg_length_scale,
+            0.8,
+            1.2,
+            "",
+        )?;
+        c.within(
+            "left_leg_mass_scale",
+            self.left_leg_mass_scale,
+            0.5,
+            2.0,
+            "",
+        )?;
+        c.within(
+            "handle_stiffness_n_per_m",
+            self.handle_stiffness_n_per_m,
+            0.0,
+            1e7,
+            "N/m",
+        )?;
+        Ok(())
     }
 
     /// True when every imperfection is at its default (zero, or one for the scales): the model
@@ -209,7 +244,7 @@ impl SimParams {
         self.validate_solver_and_contacts(check)?;
         let c = check.at("imperfections");
         let i = &self.imperfections;
-        validate_imperfection_ranges(&c, i)?;
+        i.validate(&c)?;
         self.world.validate(&check.at("world"))?;
         if i.handle_stiffness_n_per_m > 0.0 && i.handle_stiffness_n_per_m < 100.0 {
             return Err(c.error(
@@ -288,41 +323,4 @@ impl SimParams {
         )?;
         Ok(())
     }
-}
-
-/// Check each imperfection's range; `c` is the imperfections section. The handle stiffness's
-/// lower bound for non-rigid bars is checked by the caller, after the world section.
-fn validate_imperfection_ranges(c: &Check, i: &Imperfections) -> Result<(), ScenarioError> {
-    c.within(
-        "encoder_noise_counts",
-        i.encoder_noise_counts,
-        0.0,
-        100.0,
-        "counts",
-    )?;
-    c.within("command_latency_s", i.command_latency_s, 0.0, 0.5, "s")?;
-    c.within("backlash_rad", i.backlash_rad, 0.0, 0.2, "rad")?;
-    c.within(
-        "ankle_encoder_zero_rad",
-        i.ankle_encoder_zero_rad,
-        -0.2,
-        0.2,
-        "rad",
-    )?;
-    c.within(
-        "left_leg_length_scale",
-        i.left_leg_length_scale,
-        0.8,
-        1.2,
-        "",
-    )?;
-    c.within("left_leg_mass_scale", i.left_leg_mass_scale, 0.5, 2.0, "")?;
-    c.within(
-        "handle_stiffness_n_per_m",
-        i.handle_stiffness_n_per_m,
-        0.0,
-        1e7,
-        "N/m",
-    )?;
-    Ok(())
 }

@@ -33,6 +33,13 @@ impl fmt::Display for ScenarioError {
     }
 }
 
+/// Whether a setting is 0, its default: the serde `skip_serializing_if` of the optional
+/// settings that files and checkpoints leave out while they are off, so that adding one does
+/// not change the bytes of what was written before it.
+pub fn is_zero(x: &f64) -> bool {
+    *x == 0.0
+}
+
 /// Parse JSON into `T`, reporting the failing field's dotted path and the line and column.
 pub fn parse_json<T: DeserializeOwned>(file: &str, text: &str) -> Result<T, ScenarioError> {
     let mut de = serde_json::Deserializer::from_str(text);
