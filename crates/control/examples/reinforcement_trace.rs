@@ -11,8 +11,8 @@
 //! `judgement` of each `StepRecord`), a failure's terminal one included. On stderr it prints each episode's walk and, at the end, how often r_hat
 //! was negative (over all, in 10 s windows, and past the posture guardian's threshold), how
 //! often its sign agreed with the TD critics' share of the total critic where that share was
-//! not negligible (|share| > 1e-3), and its correlation with the energy critic and with that
-//! share.
+//! not negligible (|share| > 1e-3), its correlation with the energy critic and with that
+//! share, its median, and the largest |TD error| of the posture and height critics.
 
 use biped_control::checkpoint::Checkpoint;
 use biped_control::learning::{episode_seed, learning_schedule, run_search_episode};
@@ -116,6 +116,10 @@ struct SignTally {
     /// r_hat against the energy critic and against the TD critics' share.
     with_energy: Correlation,
     with_td: Correlation,
+    /// Every judged r_hat, for its median.
+    r_hats: Vec<f64>,
+    /// The largest |TD error| of the posture and height critics.
+    td_error_max: f64,
 }
 
 impl SignTally {
@@ -125,6 +129,13 @@ impl SignTally {
         }
         let negative = (j.r_hat < 0.0) as u64;
         self.periods += 1;
+        self.r_hats.push(j.r_hat);
+        for c in [j.critiques.posture, j.critiques.height]
+            .into_iter()
+            .flatten()
+        {
+            self.td_error_max = self.td_error_max.max(c.abs());
+        }
         self.negative += negative;
         // The share of the total critic (Figure 10's weighted mean) the TD critics carry.
         let td = (s.critic.posture * j.critiques.posture.unwrap_or(0.0)
@@ -152,6 +163,12 @@ impl SignTally {
     fn report(&mut self) {
         let pct = |a: u64, b: u64| 100.0 * a as f64 / b.max(1) as f64;
         self.windows.sort_by(f64::total_cmp);
+        self.r_hats.sort_by(f64::total_cmp);
+        let median_r_hat = self
+            .r_hats
+            .get(self.r_hats.len() / 2)
+            .copied()
+            .unwrap_or(f64::NAN);
         let quantile = |q: f64| {
             let n = self.windows.len();
             if n == 0 {
@@ -165,7 +182,8 @@ impl SignTally {
              95th percentile); where the TD critics' share of the total critic exceeds 1e-3 \
              ({:.1} % of periods), r_hat has its sign on {:.1} %; past the posture threshold \
              ({:.1} % of periods), r_hat < 0 on {:.1} %; correlation of r_hat with the energy \
-             critic {:.2}, with the TD critics' share {:.2}",
+             critic {:.2}, with the TD critics' share {:.2}; median r_hat {:.4}; largest \
+             |TD error| of the posture and height critics {:.3}",
             self.periods,
             pct(self.negative, self.periods),
             quantile(0.05),
@@ -175,7 +193,9 @@ impl SignTally {
             pct(self.posture_periods, self.periods),
             pct(self.posture_negative, self.posture_periods),
             self.with_energy.value(),
-            self.with_td.value()
+            self.with_td.value(),
+            median_r_hat,
+            self.td_error_max
         );
     }
 }
