@@ -196,14 +196,23 @@ impl World {
     }
 }
 
+/// The shipped scenarios' `solver_pgs_iterations`, for a scenario written before the field
+/// existed (its reason is in `scenarios/paper.json`).
+fn default_solver_pgs_iterations() -> u32 {
+    5
+}
+
 /// Simulator settings.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct SimParams {
     /// The physics step.
     pub physics_dt_s: f64,
-    /// rapier's velocity solver iterations per step.
+    /// rapier's velocity solver iterations per step (its substeps).
     pub solver_iterations: u32,
+    /// rapier's Gauss-Seidel passes per substep (`num_internal_pgs_iterations`).
+    #[serde(default = "default_solver_pgs_iterations")]
+    pub solver_pgs_iterations: u32,
     /// Magnitude of gravity, m/s^2 (tilted by `world.slope_deg`).
     pub gravity_m_s2: f64,
     /// Coulomb friction coefficient between feet and ground.
@@ -297,6 +306,12 @@ impl SimParams {
     /// Check the solver iterations, gravity, friction, contact softness and start jitter.
     fn validate_solver_and_contacts(&self, check: &Check) -> Result<(), ScenarioError> {
         check.count("solver_iterations", self.solver_iterations as u64, 1, 100)?;
+        check.count(
+            "solver_pgs_iterations",
+            self.solver_pgs_iterations as u64,
+            1,
+            100,
+        )?;
         check.positive("gravity_m_s2", self.gravity_m_s2, 100.0, "m/s^2")?;
         check.positive("foot_friction", self.foot_friction, 10.0, "")?;
         check.positive("wheel_friction", self.wheel_friction, 10.0, "")?;

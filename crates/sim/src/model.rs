@@ -77,6 +77,9 @@ pub struct Model {
     pub hand_joint: ImpulseJointHandle,
     /// Parent and child body of each leg joint, in joint order.
     pub joint_bodies: [(RigidBodyHandle, RigidBodyHandle); LEG_JOINTS],
+    /// The leg joints, in joint order; each carries its motor's winding as a rapier motor
+    /// (see [`set_winding_damper`]).
+    pub leg_joints: [ImpulseJointHandle; LEG_JOINTS],
     /// Per leg: thigh, shank lengths as built.
     pub leg_lengths_m: [(f64, f64); 2],
 }
@@ -182,6 +185,29 @@ fn revolute(
     world.insert_impulse_joint(parent, child, j)
 }
 
+/// Set the winding of a leg joint's motor for the next physics step: a rapier velocity motor,
+/// force-based so that its factor is the back-EMF's damping in N m s/rad, of target speed the
+/// voltage's no-load speed and force bound the current limit's torque, which the constraint
+/// solver applies implicitly at each of its substeps (see `crate::motor`, "Two rates"). A
+/// bound of zero leaves the joint free.
+pub fn set_winding_damper(
+    world: &mut PhysicsWorld,
+    joint: ImpulseJointHandle,
+    damper: &crate::motor::WindingDamper,
+) {
+    let Some(j) = world.impulse_joints.get_mut(joint, false) else {
+        return;
+    };
+    j.data
+        .set_motor_model(JointAxis::AngX, MotorModel::ForceBased)
+        .set_motor_velocity(
+            JointAxis::AngX,
+            damper.target_speed_rad_s as f32,
+            damper.damping_nm_s_per_rad as f32,
+        )
+        .set_motor_max_force(JointAxis::AngX, damper.max_torque_nm as f32);
+}
+
 /// Thigh and shank lengths and the mass scale of a leg after the imperfections.
 fn leg_geometry(robot: &RobotParams, sim: &SimParams, leg: Leg) -> (f64, f64, f64) {
     let (length_scale, mass_scale) = match leg {
@@ -228,6 +254,7 @@ pub fn build(
 
     let mut legs = Vec::new();
     let mut joint_bodies = [(torso, torso); LEG_JOINTS];
+    let mut leg_joints = [ImpulseJointHandle::invalid(); LEG_JOINTS];
     let mut leg_lengths = [(0.0, 0.0); 2];
     for leg in Leg::BOTH {
         let (bodies, lengths) = insert_leg(
@@ -239,6 +266,7 @@ pub fn build(
             hip_y,
             foot_group,
             &mut joint_bodies,
+            &mut leg_joints,
         );
         leg_lengths[leg.index()] = lengths;
         legs.push(bodies);
@@ -269,6 +297,7 @@ pub fn build(
         wheel_colliders,
         hand_joint,
         joint_bodies,
+        leg_joints,
         leg_lengths_m: leg_lengths,
     };
     (world, model)
@@ -291,6 +320,14 @@ fn new_world(sim: &SimParams) -> PhysicsWorld {
     // 2 cm sole and a 1 m slab of ground). Switching it off changes no trajectory and saves
     // about 3 % of rapier's step (callgrind, results/BENCHMARKS.md).
     world.integration_parameters.max_ccd_substeps = 0;
+    // The motors' windings are joint rows (`set_winding_damper`) coupled, through a stance
+    // foot, to its stiff ground contact: one Gauss-Seidel pass a substep leaves that coupling
+    // unconverged, and the stance ankle's current rang with it (at 2 ms, 4 substeps and one
+    // pass, the ankles' mean-square current was 50-65 % above a 0.25 ms step's on a learned
+    // walk). More passes a substep, and the joints' impulses warm-started from the last step as
+    // the contacts' are, converge it: `sim.solver_pgs_iterations` says why its value.
+    world.integration_parameters.num_internal_pgs_iterations = sim.solver_pgs_iterations as usize;
+    world.integration_parameters.warmstart_joints = true;
     // The feet's and wheels' contacts with the ground (a fixed body) take rapier's "static"
     // softness; the robot has no other contacts. See `SimParams::contact_natural_frequency_hz`.
     let softness = SpringCoefficients::new(
@@ -376,6 +413,7 @@ fn insert_leg(
     hip_y: f64,
     foot_group: InteractionGroups,
     joint_bodies: &mut [(RigidBodyHandle, RigidBodyHandle); LEG_JOINTS],
+    leg_joints: &mut [ImpulseJointHandle; LEG_JOINTS],
 ) -> (LegBodies, (f64, f64)) {
     let (thigh_len, shank_len, mass_scale) = leg_geometry(robot, sim, leg);
     let m_thigh = robot.thigh.mass_kg * mass_scale;
@@ -408,9 +446,15 @@ fn insert_leg(
             robot.joint(k).upper_limit_rad,
         ])
     };
-    revolute(world, torso, thigh, (0.0, 0.0), lim(JointKind::Hip));
-    revolute(world, thigh, shank, (0.0, -thigh_len), lim(JointKind::Knee));
-    revolute(world, shank, foot, (0.0, -shank_len), lim(JointKind::Ankle));
+    let joints = [
+        (JointKind::Hip, torso, thigh, (0.0, 0.0)),
+        (JointKind::Knee, thigh, shank, (0.0, -thigh_len)),
+        (JointKind::Ankle, shank, foot, (0.0, -shank_len)),
+    ];
+    for (kind, parent, child, anchor) in joints {
+        let h = revolute(world, parent, child, anchor, lim(kind));
+        leg_joints[joint_index(leg, kind)] = h;
+    }
     joint_bodies[joint_index(leg, JointKind::Hip)] = (torso, thigh);
     joint_bodies[joint_index(leg, JointKind::Knee)] = (thigh, shank);
     joint_bodies[joint_index(leg, JointKind::Ankle)] = (shank, foot);

@@ -4,14 +4,16 @@
 //! of PID controllers").
 //!
 //! The motor is the textbook permanent-magnet model with the winding inductance neglected
-//! (its electrical time constant, well under a millisecond for motors of this size, is shorter
-//! than the physics step): the current is `i = (u - k N w) / R` for a winding voltage `u`
-//! limited to the supply, torque constant `k` (also the back-EMF constant in SI units), gear
-//! ratio `N` and joint speed `w`. The joint receives `N k i` less the gear's viscous and dry
-//! friction, so the torque falls linearly with speed and vanishes at the no-load speed
-//! `u / (k N)`, as a real motor's does. Dry friction is regularised as `tanh(w / w_s)` with
-//! `w_s = COULOMB_SMOOTHING_RAD_S`: an exact stick-slip model needs an implicit solver, and a
-//! steeper regularisation makes the explicit torque chatter on a light swinging foot.
+//! (its electrical time constant L/R, 0.28 ms for the RE 40's 0.0823 mH and 0.299 ohm, is
+//! short beside every mechanical time constant of the robot, the fastest being the swinging
+//! foot's 3 ms under the ankle's back-EMF damping): the current is `i = (u - k N w) / R` for
+//! a winding voltage `u` limited to the supply, torque constant `k` (also the back-EMF
+//! constant in SI units), gear ratio `N` and joint speed `w`. The joint receives `N k i` less
+//! the gear's viscous and dry friction, so the torque falls linearly with speed and vanishes
+//! at the no-load speed `u / (k N)`, as a real motor's does. Dry friction is regularised as
+//! `tanh(w / w_s)` with `w_s = COULOMB_SMOOTHING_RAD_S`: an exact stick-slip model needs an
+//! implicit solver, and a steeper regularisation makes the explicit torque chatter on a light
+//! swinging foot.
 //!
 //! The amplifier (a servo controller such as the maxon ESCON the scenario cites) applies the
 //! PID's voltage but limits the winding current: when `|i|` would exceed the limit it lowers
@@ -29,6 +31,47 @@
 //! The electrical power drawn from the supply is `u i` when positive; braking power (`u i <
 //! 0`, the motor driven as a generator) is not returned: a 24 V laboratory supply cannot sink
 //! current, and a servo amplifier burns it in its shunt regulator, so it is not subtracted.
+//!
+//! ## Two rates: the electrics inside the rigid bodies' step
+//!
+//! The winding is stiff: through its back-EMF the motor is a viscous damper of `N^2 k^2 / R`
+//! on its joint (7.6 N m s/rad at a hip, 0.88 at an ankle), and the joints it damps have fast
+//! modes: a swinging foot (0.0026 kg m^2 about the ankle: a 2 ms step is two thirds of the
+//! damping's 3 ms time constant) and a stance foot rocking on its stiff ground contact.
+//! Computed once per physics step from the speed at the step's start and held, as a torque,
+//! for the step, that damping lags the speed it damps. Measured on a learned 80 s walk (seed
+//! 1): holding the motors' output for 2 ms while the bodies moved in 0.25 ms steps put the
+//! electrical energy 6.4 % and the winding heat 11 % above motors recomputed every 0.25 ms,
+//! the whole of the 2 ms step's energy error, none of it the bodies' own integration; most of
+//! the excess heat was the ankles' (their mean-square current 21 % high). So a physics step
+//! splits the motor in two ([`StepDrive`]):
+//!
+//! - the winding, `N k (u - k N w) / R`, is a damper `D (w_0 - w)` of `D = N^2 k^2 / R`
+//!   towards the voltage's no-load speed `w_0 = u / (k N)`, bounded by the current limit's
+//!   torque `N k I_lim` ([`WindingDamper`]): a force-based rapier joint velocity motor
+//!   (`crate::model::set_winding_damper`), which rapier's constraint solver applies
+//!   implicitly at each of its substeps;
+//! - the gear's viscous and dry friction at the step's start speed is an explicit torque on
+//!   the two links, held for the step.
+//!
+//! The current limit is the damper's force bound, so the solver clamps the torque where the
+//! amplifier clamps the current, at each substep. The winding rows converge only with enough
+//! Gauss-Seidel passes: a stance foot couples its ankle's row to a stiff ground contact, and
+//! with rapier's one pass a substep the stance ankles rang (`sim.solver_pgs_iterations`).
+//!
+//! After the step the electrics are integrated along it ([`StepDrive::electrics`]), in
+//! [`ELECTRICS_SUBSTEP_S`] sub-steps, with the joint's speed interpolated linearly between its
+//! values at the step's start and end: the current, the supply's power, the winding's heat
+//! and the I^2 t state. Held constant across the sub-steps (and across rapier's substeps):
+//! the PID's voltage (the loop updates at its own rate, `robot.pid_period_s`, as a digital
+//! controller does, and holds its output between updates like a DAC), the current limit (it
+//! changes only when the I^2 t state, of time constant 41.6 s, crosses its threshold), and the
+//! dry friction, explicit at the step's start speed (its regularised slope is a damping small
+//! enough, 0.2-0.6 N m s/rad, not to ring). What that leaves: the speed's path inside the step
+//! is a line between two values rapier computed rather than its true curve, an error second
+//! order in the step. Measured by `cargo bench --bench physics_accuracy` on a learned walk,
+//! 5 walks of 80 s: at the 2 ms step the electrical energy, winding heat and cost of transport
+//! are within 0.2 % of a 0.25 ms step's (results/BENCHMARKS.md).
 
 use biped_robot::params::{AmplifierParams, MotorParams, PidGains};
 
@@ -144,6 +187,163 @@ pub fn torque_per_volt(m: &MotorParams) -> f64 {
 /// Damping the back-EMF adds at the joint, `N^2 k^2 / R`, in N m s/rad.
 pub fn back_emf_damping(m: &MotorParams) -> f64 {
     (m.gear_ratio * m.torque_constant_nm_per_a).powi(2) / m.resistance_ohm
+}
+
+/// The electrics' sub-step inside a physics step: the accounting's resolution of the current
+/// (see the module docs). 0.25 ms, the finest physics step the accuracy benchmark compares
+/// with, and close to the winding's own time constant L/R (0.28 ms), below which the
+/// neglected inductance would matter.
+pub const ELECTRICS_SUBSTEP_S: f64 = 0.000_25;
+
+/// One physics step of a motor, split as the module docs say: the amplifier and winding as a
+/// current-limited damper the physics engine solves implicitly, and the gear's friction,
+/// explicit at the step's start speed.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct StepDrive {
+    /// The voltage across the winding, V: the PID's, cut to the supply; 0 when open.
+    pub voltage_v: f64,
+    /// The amplifier's current limit this step, A; 0 when the winding is open (torque off).
+    pub current_limit_a: f64,
+    /// Whether the motor drives its joint: false while the gear crosses its backlash, when
+    /// the current spins the rotor alone and only the friction reaches the joint.
+    pub coupled: bool,
+    /// The gear's viscous and dry friction at the step's start speed, N m, held over the
+    /// step.
+    pub friction_torque_nm: f64,
+    /// Whether the supply cut the PID's voltage, and which way (+1, -1; 0 not cut).
+    pub supply_cut: f64,
+}
+
+/// The winding as the physics engine solves it, implicitly at each of its substeps: the joint
+/// torque `N k i` with `i = (u - k N w) / R` is `D (w_0 - w)`, a damper of
+/// `D = N^2 k^2 / R` pulling the joint's speed towards the no-load speed `w_0 = u / (k N)`,
+/// and the current limit caps it at `N k I_lim`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct WindingDamper {
+    /// The no-load speed of the voltage, rad/s.
+    pub target_speed_rad_s: f64,
+    /// The back-EMF's damping, N m s/rad.
+    pub damping_nm_s_per_rad: f64,
+    /// The largest torque the current limit allows, N m.
+    pub max_torque_nm: f64,
+}
+
+/// What one physics step drew, integrated along the step (see [`StepDrive::electrics`]).
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct StepElectrics {
+    /// Energy drawn from the supply, J.
+    pub energy_j: f64,
+    /// The winding current squared, integrated over the step, A^2 s.
+    pub current_sq_a2_s: f64,
+    /// The largest |current| of the step's sub-steps, A.
+    pub peak_current_a: f64,
+    /// The current at the step's end, A: what a current sensor samples.
+    pub end_current_a: f64,
+    /// Which way the step's end current was held at the limit or its voltage cut by the supply
+    /// (+1, -1; 0 neither): the PID's anti-windup.
+    pub saturation: f64,
+}
+
+impl StepDrive {
+    /// A step's drive from the PID's `voltage_v`, the joint's start speed, and the amplifier's
+    /// `current_limit_a`; `torque_on = false` opens the winding.
+    pub fn new(
+        m: &MotorParams,
+        voltage_v: f64,
+        joint_speed_rad_s: f64,
+        torque_on: bool,
+        current_limit_a: f64,
+    ) -> StepDrive {
+        let friction_torque_nm = -(m.viscous_friction_nm_s_per_rad * joint_speed_rad_s
+            + m.coulomb_friction_nm * (joint_speed_rad_s / COULOMB_SMOOTHING_RAD_S).tanh());
+        if !torque_on {
+            return StepDrive {
+                voltage_v: 0.0,
+                current_limit_a: 0.0,
+                coupled: true,
+                friction_torque_nm,
+                supply_cut: 0.0,
+            };
+        }
+        let u = voltage_v.clamp(-m.supply_voltage_v, m.supply_voltage_v);
+        StepDrive {
+            voltage_v: u,
+            current_limit_a,
+            coupled: true,
+            friction_torque_nm,
+            supply_cut: if u != voltage_v {
+                voltage_v.signum()
+            } else {
+                0.0
+            },
+        }
+    }
+
+    /// The motor decoupled from its joint for this step (a gear crossing its backlash): only
+    /// the friction reaches the joint.
+    pub fn decoupled(mut self) -> StepDrive {
+        self.coupled = false;
+        self
+    }
+
+    /// The damper the physics engine applies for the winding this step.
+    pub fn damper(&self, m: &MotorParams) -> WindingDamper {
+        let nk = m.gear_ratio * m.torque_constant_nm_per_a;
+        WindingDamper {
+            target_speed_rad_s: self.voltage_v / nk,
+            damping_nm_s_per_rad: back_emf_damping(m),
+            max_torque_nm: if self.coupled {
+                nk * self.current_limit_a
+            } else {
+                0.0
+            },
+        }
+    }
+
+    /// The winding's current at joint speed `w` under this step's drive.
+    pub fn current_at(&self, m: &MotorParams, w: f64) -> f64 {
+        let back_emf_v = m.torque_constant_nm_per_a * m.gear_ratio * w;
+        ((self.voltage_v - back_emf_v) / m.resistance_ohm)
+            .clamp(-self.current_limit_a, self.current_limit_a)
+    }
+
+    /// Integrate the electrics over a physics step of `dt_s` along which the joint's speed
+    /// went from `start_rad_s` to `end_rad_s`: sub-steps of at most [`ELECTRICS_SUBSTEP_S`],
+    /// each at the interpolated speed of its middle, heating the winding's I^2 t state `heat`.
+    pub fn electrics(
+        &self,
+        m: &MotorParams,
+        start_rad_s: f64,
+        end_rad_s: f64,
+        dt_s: f64,
+        heat: &mut WindingHeat,
+    ) -> StepElectrics {
+        let n = (dt_s / ELECTRICS_SUBSTEP_S).ceil().max(1.0);
+        let h = dt_s / n;
+        let mut e = StepElectrics::default();
+        let back_emf = m.torque_constant_nm_per_a * m.gear_ratio;
+        for j in 0..n as usize {
+            let w = start_rad_s + (end_rad_s - start_rad_s) * (j as f64 + 0.5) / n;
+            let i = self.current_at(m, w);
+            // At the limit the amplifier lowers the voltage to what drives that current.
+            let u = self
+                .voltage_v
+                .min(back_emf * w + m.resistance_ohm * self.current_limit_a);
+            let u = u.max(back_emf * w - m.resistance_ohm * self.current_limit_a);
+            heat.heat(i, h, m);
+            e.energy_j += (u * i).max(0.0) * h;
+            e.current_sq_a2_s += i * i * h;
+            e.peak_current_a = e.peak_current_a.max(i.abs());
+        }
+        e.end_current_a = self.current_at(m, end_rad_s);
+        e.saturation =
+            if self.current_limit_a > 0.0 && e.end_current_a.abs() >= self.current_limit_a {
+                e.end_current_a.signum()
+            } else {
+                self.supply_cut
+            };
+        e
+    }
 }
 
 /// A PID position loop on the joint encoder, output in volts, updated at the PID rate.
@@ -374,6 +574,75 @@ mod tests {
         // ...and cooling at a lower current restores the peak.
         heat.heat(4.0, 0.1, &m);
         assert_eq!(heat.current_limit_a(&a), 15.0);
+    }
+
+    #[test]
+    fn the_winding_damper_is_the_motor_torque_and_its_bound_the_current_limit() {
+        let m = hip();
+        let drive = StepDrive::new(&m, 6.0, 0.0, true, 15.0);
+        let d = drive.damper(&m);
+        // D (w0 - w) is N k (u - k N w) / R at every speed below the limit.
+        for w in [-1.0, 0.0, 0.5, 2.0] {
+            let motor = motor_output(&m, 6.0, w, true, f64::INFINITY);
+            let friction = 0.05 * w + 0.3 * (w / COULOMB_SMOOTHING_RAD_S).tanh();
+            let damper = d.damping_nm_s_per_rad * (d.target_speed_rad_s - w);
+            assert!(
+                (damper - (motor.joint_torque_nm + friction)).abs() < 1e-9,
+                "{w}"
+            );
+        }
+        assert!((d.max_torque_nm - 50.0 * 0.0302 * 15.0).abs() < 1e-12);
+        // The supply cuts the voltage first, and says so.
+        let cut = StepDrive::new(&m, 40.0, 0.0, true, 15.0);
+        assert_eq!((cut.voltage_v, cut.supply_cut), (24.0, 1.0));
+        // An open winding, or a gear crossing its backlash, drives nothing; friction stays.
+        let open = StepDrive::new(&m, 6.0, 1.0, false, 15.0);
+        assert_eq!(open.damper(&m).max_torque_nm, 0.0);
+        assert!(open.friction_torque_nm < 0.0);
+        assert_eq!(drive.decoupled().damper(&m).max_torque_nm, 0.0);
+    }
+
+    #[test]
+    fn the_electrics_integrate_the_current_along_the_step() {
+        let m = hip();
+        let mut heat = WindingHeat::default();
+        // At a constant speed every sub-step is the motor's steady state.
+        // (6 V at 2 rad/s: 10 A.)
+        let drive = StepDrive::new(&m, 6.0, 2.0, true, 15.0);
+        let e = drive.electrics(&m, 2.0, 2.0, 0.002, &mut heat);
+        let steady = motor_output(&m, 6.0, 2.0, true, 15.0);
+        assert!((e.energy_j - steady.power_w * 0.002).abs() < 1e-12);
+        assert!((e.current_sq_a2_s - steady.current_a.powi(2) * 0.002).abs() < 1e-12);
+        assert_eq!(e.end_current_a, steady.current_a);
+        assert_eq!(e.saturation, 0.0);
+        // Along a speed ramp the current is linear in time: the charge is exact, the heat
+        // within the midpoint rule's error of the exact integral of i^2.
+        // (3 V from stall to 1.5 rad/s: 10 A down to 2.5 A, below the limit and driving.)
+        let (w0, w1, dt) = (0.0, 1.5, 0.002);
+        let ramp = StepDrive::new(&m, 3.0, w0, true, 15.0);
+        let e = ramp.electrics(&m, w0, w1, dt, &mut heat);
+        let i = |w: f64| (3.0 - 50.0 * 0.0302 * w) / 0.299;
+        let (i0, i1) = (i(w0), i(w1));
+        let exact_i2 = dt * (i0 * i0 + i0 * i1 + i1 * i1) / 3.0;
+        // The midpoint rule on n sub-steps of a quadratic misses dt (i1 - i0)^2 / (12 n^2).
+        let n = (dt / ELECTRICS_SUBSTEP_S).ceil();
+        let midpoint_error = dt * (i1 - i0).powi(2) / (12.0 * n * n);
+        assert!((e.current_sq_a2_s - (exact_i2 - midpoint_error)).abs() < 1e-9 * exact_i2);
+        let exact_energy = 3.0 * dt * (i0 + i1) / 2.0;
+        assert!(
+            (e.energy_j - exact_energy).abs() < 1e-9,
+            "{} {exact_energy}",
+            e.energy_j
+        );
+        // Held at the limit: the current is the limit, and the PID is told which way.
+        let stalled = StepDrive::new(&m, 24.0, 0.0, true, 15.0);
+        let e = stalled.electrics(&m, 0.0, 0.0, dt, &mut heat);
+        assert_eq!(
+            (e.end_current_a, e.peak_current_a, e.saturation),
+            (15.0, 15.0, 1.0)
+        );
+        // The amplifier then applies only the voltage that drives the limit: R I at stall.
+        assert!((e.energy_j - 0.299 * 15.0 * 15.0 * dt).abs() < 1e-12);
     }
 
     #[test]

@@ -24,7 +24,7 @@
 
 use crate::ledger::{Ledger, PhysicsSummary, WeightBalance};
 use crate::model::{self, Model, StandingPose};
-use crate::motor::{motor_output, MotorOutput, Pid, WindingHeat};
+use crate::motor::{Pid, StepDrive, WindingDamper, WindingHeat};
 use biped_robot::kinematics::{angle_from_count, count_from_angle, FootPose};
 use biped_robot::params::{AmplifierParams, MotorParams, RobotParams};
 use biped_robot::sim_params::SimParams;
@@ -147,6 +147,9 @@ pub struct Simulator {
     /// The amplifiers' I^2 t state and the last step's saturation (for the PID's anti-windup).
     heat: [WindingHeat; LEG_JOINTS],
     saturation: [f64; LEG_JOINTS],
+    /// The winding each leg joint's rapier motor carries now (rewritten only when the drive
+    /// changes it: see `crate::motor`, "Two rates"); `None` before the first step.
+    dampers: [Option<WindingDamper>; LEG_JOINTS],
     ledger: Ledger,
     /// The next push of `sim.world.pushes` to apply.
     next_push: usize,
@@ -210,7 +213,8 @@ impl Simulator {
         let heights = ground_heights(&robot, &sim, seed);
         let (world, model) = model::build(&robot, &sim, pose, heights.as_deref());
         let pids = std::array::from_fn(|i| Pid::new(robot.joint(joint_at(i).1).pid.clone()));
-        let motors = std::array::from_fn(|i| robot.joint(joint_at(i).1).motor.clone());
+        let motors: [MotorParams; LEG_JOINTS] =
+            std::array::from_fn(|i| robot.joint(joint_at(i).1).motor.clone());
         let amplifiers = std::array::from_fn(|i| robot.joint(joint_at(i).1).amplifier.clone());
         let chain = LegChain::of(&model);
         Ok(Simulator {
@@ -223,6 +227,7 @@ impl Simulator {
             amplifiers,
             heat: [WindingHeat::default(); LEG_JOINTS],
             saturation: [0.0; LEG_JOINTS],
+            dampers: [None; LEG_JOINTS],
             ledger: Ledger::default(),
             next_push: 0,
             ground_seed: seed,
@@ -277,6 +282,7 @@ impl Simulator {
         self.backlash = [Backlash::default(); LEG_JOINTS];
         self.heat = [WindingHeat::default(); LEG_JOINTS];
         self.saturation = [0.0; LEG_JOINTS];
+        self.dampers = [None; LEG_JOINTS];
         self.ledger = Ledger::default();
         self.next_push = 0;
         self.start_hip_x_m = self.world.bodies[self.model.torso].translation().x as f64;
@@ -328,7 +334,8 @@ impl Simulator {
         })
     }
 
-    /// Advance one physics step: PID (at its rate), motors, rapier.
+    /// Advance one physics step: PID (at its rate), motors, rapier, then the electrics along
+    /// the step (see `crate::motor`, "Two rates").
     pub fn physics_step(&mut self) {
         self.take_due_targets();
         let dt = self.sim.physics_dt_s;
@@ -336,7 +343,7 @@ impl Simulator {
         if self.physics_steps.is_multiple_of(self.pid_every) {
             self.update_pids(&angle, dt);
         }
-        let body_torque_nm = self.motor_body_torques_nm(&angvel, dt);
+        let (drives, body_torque_nm) = self.motor_drives(&angvel, dt);
         // rapier keeps torques until reset: replace each powered body's torque with this step's.
         for (&h, &torque_nm) in self.chain.bodies.iter().zip(&body_torque_nm) {
             let b = &mut self.world.bodies[h];
@@ -346,6 +353,7 @@ impl Simulator {
         self.apply_due_pushes();
         self.cart_side_momentum_before = self.cart_side_momentum();
         self.world.step();
+        self.account_electrics(&drives, &angvel, dt);
         self.physics_steps += 1;
         self.ledger.sim_s += dt;
         self.account_contacts();
@@ -390,47 +398,90 @@ impl Simulator {
         }
     }
 
-    /// Run every motor for one physics step of `dt` (s) at the joints' speeds from the
-    /// powered bodies' `angvel` (rad/s): update saturation, winding heat, currents, energy and
-    /// the ledger, and return the net torque on each powered body, N m.
-    fn motor_body_torques_nm(
+    /// Every motor's drive for one physics step of `dt` (s) at the joints' speeds from the
+    /// powered bodies' `angvel` (rad/s): each winding set into its joint's rapier motor, and
+    /// the drives returned with the explicit (friction) torque on each powered body, N m.
+    fn motor_drives(
         &mut self,
         angvel: &[f64; CHAIN_BODIES],
         dt: f64,
-    ) -> [f64; CHAIN_BODIES] {
+    ) -> ([StepDrive; LEG_JOINTS], [f64; CHAIN_BODIES]) {
         let backlash_rad = self.sim.imperfections.backlash_rad;
         // Net torque on each powered body: a joint's torque acts on its distal link and the
         // reaction on its proximal one.
         let mut body_torque_nm = [0.0f64; CHAIN_BODIES];
-        let (mut limited, mut folded) = (false, false);
-        for (i, &(p, c)) in CHAIN_JOINTS.iter().enumerate() {
+        let mut folded = false;
+        let drives = std::array::from_fn(|i| {
+            let (p, c) = CHAIN_JOINTS[i];
             let speed = angvel[c] - angvel[p];
             let motor = &self.motors[i];
             let limit_a = self.heat[i].current_limit_a(&self.amplifiers[i]);
             folded |= limit_a < self.amplifiers[i].peak_current_a;
-            let out = motor_output(motor, self.voltages_v[i], speed, self.torque_on, limit_a);
-            self.saturation[i] = out.saturation;
-            limited |= out.current_a.abs() >= limit_a;
-            self.heat[i].heat(out.current_a, dt, motor);
+            let mut drive =
+                StepDrive::new(motor, self.voltages_v[i], speed, self.torque_on, limit_a);
+            if crosses_backlash(
+                &mut self.backlash[i],
+                motor,
+                &drive,
+                speed,
+                backlash_rad,
+                dt,
+            ) {
+                drive = drive.decoupled();
+            }
+            body_torque_nm[c] += drive.friction_torque_nm;
+            body_torque_nm[p] -= drive.friction_torque_nm;
+            let damper = drive.damper(motor);
+            if self.dampers[i] != Some(damper) {
+                self.dampers[i] = Some(damper);
+                model::set_winding_damper(&mut self.world, self.model.leg_joints[i], &damper);
+            }
+            drive
+        });
+        if folded {
+            self.ledger.folded_back_s += dt;
+        }
+        (drives, body_torque_nm)
+    }
+
+    /// After rapier's step: integrate each winding's electrics along the step, its joint's
+    /// speed going from `start` (the powered bodies' speeds before it, rad/s) to now, into the
+    /// I^2 t state, the PID's anti-windup, the period's energy, the current readings and the
+    /// ledger.
+    fn account_electrics(
+        &mut self,
+        drives: &[StepDrive; LEG_JOINTS],
+        start: &[f64; CHAIN_BODIES],
+        dt: f64,
+    ) {
+        let mut end = [0.0f64; CHAIN_BODIES];
+        for (k, &h) in self.chain.bodies.iter().enumerate() {
+            end[k] = self.world.bodies[h].angvel() as f64;
+        }
+        let mut limited = false;
+        for (i, &(p, c)) in CHAIN_JOINTS.iter().enumerate() {
+            let motor = &self.motors[i];
+            let e = drives[i].electrics(
+                motor,
+                start[c] - start[p],
+                end[c] - end[p],
+                dt,
+                &mut self.heat[i],
+            );
+            limited |=
+                drives[i].current_limit_a > 0.0 && e.peak_current_a >= drives[i].current_limit_a;
+            self.saturation[i] = e.saturation;
             let ledger = &mut self.ledger;
-            ledger.peak_current_a = ledger.peak_current_a.max(out.current_a.abs());
-            ledger.current_sq_integral_a2_s[i] += out.current_a * out.current_a * dt;
-            ledger.winding_heat_j += out.current_a * out.current_a * motor.resistance_ohm * dt;
-            let torque_nm =
-                torque_through_backlash(&mut self.backlash[i], motor, &out, backlash_rad, dt);
-            self.currents_a[i] = out.current_a;
-            self.energy_j += out.power_w * dt;
-            self.ledger.electrical_energy_j += out.power_w * dt;
-            body_torque_nm[c] += torque_nm;
-            body_torque_nm[p] -= torque_nm;
+            ledger.peak_current_a = ledger.peak_current_a.max(e.peak_current_a);
+            ledger.current_sq_integral_a2_s[i] += e.current_sq_a2_s;
+            ledger.winding_heat_j += e.current_sq_a2_s * motor.resistance_ohm;
+            ledger.electrical_energy_j += e.energy_j;
+            self.energy_j += e.energy_j;
+            self.currents_a[i] = e.end_current_a;
         }
         if limited {
             self.ledger.current_limited_s += dt;
         }
-        if folded {
-            self.ledger.folded_back_s += dt;
-        }
-        body_torque_nm
     }
 
     /// Apply to the torso every push due at or before this step's start.
@@ -467,40 +518,40 @@ impl Simulator {
     }
 }
 
-/// The joint torque, N m, that a motor's output passes through a gear with `backlash_rad` of
-/// free play: while the gear crosses its gap (after the drive changes sign) only the friction,
-/// else all of it. `b` is the joint's backlash state, advanced by the step `dt` (s).
-fn torque_through_backlash(
+/// Whether a gear with `backlash_rad` of free play is crossing its gap this step of `dt` (s)
+/// (after the motor's torque changed sign), when the motor turns its rotor alone and drives
+/// nothing. `b` is the joint's backlash state; `speed` the joint's at the step's start.
+fn crosses_backlash(
     b: &mut Backlash,
     motor: &MotorParams,
-    out: &MotorOutput,
+    drive: &StepDrive,
+    speed: f64,
     backlash_rad: f64,
     dt: f64,
-) -> f64 {
-    let mut torque_nm = out.joint_torque_nm;
-    if backlash_rad > 0.0 {
-        // The motor's own drive, friction aside: it alone crosses the gap.
-        let friction =
-            out.joint_torque_nm - motor.gear_ratio * motor.torque_constant_nm_per_a * out.current_a;
-        let drive = out.joint_torque_nm - friction;
-        let sign = drive.signum();
-        if drive.abs() > 1e-9 && sign != b.engaged_sign {
-            b.gap_left_rad = if b.engaged_sign == 0.0 {
-                backlash_rad / 2.0
-            } else {
-                backlash_rad
-            };
-            b.engaged_sign = sign;
-            b.rotor_speed_rad_s = 0.0;
-        }
-        if b.gap_left_rad > 0.0 {
-            let reflected = (motor.rotor_inertia_kg_m2 * motor.gear_ratio.powi(2)).max(1e-9);
-            b.rotor_speed_rad_s += drive / reflected * dt;
-            b.gap_left_rad -= b.rotor_speed_rad_s.abs() * dt;
-            torque_nm = friction;
-        }
+) -> bool {
+    if backlash_rad <= 0.0 {
+        return false;
     }
-    torque_nm
+    // The motor's own drive at the step's start, friction aside: it alone crosses the gap.
+    let drive_nm =
+        motor.gear_ratio * motor.torque_constant_nm_per_a * drive.current_at(motor, speed);
+    let sign = drive_nm.signum();
+    if drive_nm.abs() > 1e-9 && sign != b.engaged_sign {
+        b.gap_left_rad = if b.engaged_sign == 0.0 {
+            backlash_rad / 2.0
+        } else {
+            backlash_rad
+        };
+        b.engaged_sign = sign;
+        b.rotor_speed_rad_s = 0.0;
+    }
+    if b.gap_left_rad <= 0.0 {
+        return false;
+    }
+    let reflected = (motor.rotor_inertia_kg_m2 * motor.gear_ratio.powi(2)).max(1e-9);
+    b.rotor_speed_rad_s += drive_nm / reflected * dt;
+    b.gap_left_rad -= b.rotor_speed_rad_s.abs() * dt;
+    true
 }
 
 impl Simulator {

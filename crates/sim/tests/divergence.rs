@@ -5,8 +5,8 @@
 //! count such an episode as a failure with reason `nan` and carry on after a reset.
 //!
 //! The broken configurations bypass validation on purpose (`Simulator::new` trusts its
-//! caller): a motor winding of zero resistance, whose current at rest is 0/0, and a gravity
-//! that is not a number.
+//! caller): a motor whose torque constant is not a number, so that the winding's no-load
+//! speed handed to rapier is not one, and a gravity that is not a number.
 
 mod common;
 
@@ -55,13 +55,13 @@ fn diverges(robot: RobotParams, sim: SimParams) -> f64 {
 }
 
 #[test]
-fn a_zero_resistance_motor_diverges_into_an_error() {
+fn a_nan_torque_constant_diverges_into_an_error() {
     let (mut robot, sim) = common::paper_params();
-    robot.knee.motor.resistance_ohm = 0.0;
+    robot.knee.motor.torque_constant_nm_per_a = f64::NAN;
     let t = diverges(robot, sim);
     assert!(
         t <= 0.02,
-        "0/0 current on the first physics step: diverged at {t} s"
+        "a NaN motor on the first physics step: diverged at {t} s"
     );
 }
 
