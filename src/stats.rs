@@ -1,6 +1,7 @@
-//! Paired comparisons of two variants run on the same seeds, as `biped ablate` reports them:
-//! the mean difference and the relative difference of the means, each with a 95 % percentile
-//! bootstrap interval (Efron & Tibshirani, *An Introduction to the Bootstrap*, 1993, ch. 13).
+//! The statistics the sweeps report: the median (`biped bench`), and paired comparisons of
+//! two variants run on the same seeds, as `biped ablate` reports them: the mean difference
+//! and the relative difference of the means, each with a 95 % percentile bootstrap interval
+//! (Efron & Tibshirani, *An Introduction to the Bootstrap*, 1993, ch. 13).
 //!
 //! Pairing: seed `i` of one variant is compared with seed `i` of the other, and the bootstrap
 //! resamples seeds (pairs), never the two sides apart, so what a seed does to both variants
@@ -34,6 +35,20 @@ pub struct PairedComparison {
 
 fn mean(v: &[f64]) -> f64 {
     v.iter().sum::<f64>() / v.len() as f64
+}
+
+/// The median of `values` in any order: the middle value of an odd count, the mean of the two
+/// middle values of an even count; NaN when there are none.
+pub fn median(values: &[f64]) -> f64 {
+    let mut v = values.to_vec();
+    v.sort_by(f64::total_cmp);
+    let n = v.len();
+    match n {
+        0 => f64::NAN,
+        _ if n % 2 == 1 => v[n / 2],
+        // Halves first: the sum of two huge values must not overflow.
+        _ => v[n / 2 - 1] / 2.0 + v[n / 2] / 2.0,
+    }
 }
 
 /// The 2.5 % and 97.5 % points of sorted values (nearest rank).
@@ -91,6 +106,16 @@ mod tests {
 
     fn some(v: &[f64]) -> Vec<Option<f64>> {
         v.iter().map(|&x| Some(x)).collect()
+    }
+
+    #[test]
+    fn the_median_of_an_even_count_is_the_mean_of_the_two_middle_values() {
+        assert_eq!(median(&[0.140, 0.093]), (0.093 + 0.140) / 2.0);
+        assert_eq!(median(&[4.0, 1.0, 3.0, 2.0]), 2.5);
+        assert_eq!(median(&[3.0, 1.0, 2.0]), 2.0);
+        assert_eq!(median(&[7.0]), 7.0);
+        assert!(median(&[]).is_nan());
+        assert_eq!(median(&[f64::MAX, f64::MAX]), f64::MAX);
     }
 
     #[test]

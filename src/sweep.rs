@@ -217,12 +217,14 @@ fn check_unique(keys: &[String]) -> Result<()> {
     Ok(())
 }
 
-/// The output directory for a sweep's table or one of its shards, with `scenario.json`.
+/// The output directory for a sweep's table or one of its shards, with `scenario.json`;
+/// `inputs` are the files the command reads (never removed by `force`).
 fn prepare_out<P: Plan>(
     plan: &P,
     requested: Option<&Path>,
     force: bool,
     shard: Option<Shard>,
+    inputs: &[&Path],
 ) -> Result<OutDir> {
     let (scenario, seed) = plan.scenario();
     // By default each shard gets its own directory beside the sweep's, so shards run on one
@@ -237,7 +239,7 @@ fn prepare_out<P: Plan>(
         dir.with_file_name(format!("{name}-shard{}of{}", s.index, s.count))
     });
     let requested = requested.or(default_shard_dir.as_deref());
-    let out = OutDir::prepare(requested, P::COMMAND, &scenario.name, seed, force, None)?;
+    let out = OutDir::prepare(requested, P::COMMAND, &scenario.name, seed, force, inputs)?;
     out.scenario(scenario, seed)?;
     Ok(out)
 }
@@ -361,11 +363,14 @@ fn execute<P: Plan>(
 /// Run a sweep (or the slice `options.shard` of it) into `out` (default: the command's
 /// directory, or a shard's own beside it) and write its table, or the shard's partial table.
 /// A complete shard exits 0 whatever its runs did: the sweep's goal is judged by `merge`.
+/// `inputs` are the files the command reads (its scenario, its checkpoint), which `force`
+/// never removes.
 pub fn run<P: Plan>(
     plan: &P,
     out: Option<&Path>,
     force: bool,
     options: &Options,
+    inputs: &[&Path],
 ) -> Result<ExitCode> {
     let keys = plan.keys();
     if keys.is_empty() {
@@ -373,7 +378,7 @@ pub fn run<P: Plan>(
     }
     check_unique(&keys)?;
     let fingerprint = fingerprint(plan, &keys)?;
-    let out = prepare_out(plan, out, force, options.shard)?;
+    let out = prepare_out(plan, out, force, options.shard, inputs)?;
     let selected = match options.shard {
         Some(s) => s.jobs(keys.len()),
         None => (0..keys.len()).collect(),
@@ -424,7 +429,7 @@ pub fn run<P: Plan>(
                 "shard {s}: {} of the sweep's {} runs in {}; join every shard with `biped merge`",
                 finished.len(),
                 keys.len(),
-                out.file(SHARD_FILE).display()
+                out.path(SHARD_FILE).display()
             );
             Ok(ExitCode::SUCCESS)
         }
@@ -464,7 +469,7 @@ fn unfinished_error<P: Plan>(
              refuses the shard until it is rerun (the same command with --force)",
             finished.len(),
             selected.len(),
-            out.file(SHARD_FILE).display()
+            out.path(SHARD_FILE).display()
         ),
         None => format!(
             "{} of {} runs finished and are in the table in {}; not run or not finished: {}",
@@ -513,16 +518,20 @@ fn read_shard(given: &Path) -> Result<ShardFile> {
         given.to_path_buf()
     };
     let shown = path.display();
-    let text = match std::fs::read_to_string(&path) {
+    use biped_robot::input::{read_text, InputError, MAX_CHECKPOINT_BYTES};
+    let text = match read_text(&path, MAX_CHECKPOINT_BYTES, "a partial table") {
         Ok(t) => t,
-        Err(e) if e.kind() == std::io::ErrorKind::NotFound => bail!(
-            "{shown} does not exist; merge takes the output directories of `--shard K/N` runs \
-             (or their {SHARD_FILE})"
-        ),
-        Err(e) if e.kind() == std::io::ErrorKind::InvalidData => {
-            bail!("{shown} is damaged: not text ({e})")
+        Err(InputError::Read { source, .. }) if source.kind() == std::io::ErrorKind::NotFound => {
+            bail!(
+                "{shown} does not exist; merge takes the output directories of `--shard K/N` \
+                 runs (or their {SHARD_FILE})"
+            )
         }
-        Err(e) => return Err(crate::exit::Environment(format!("cannot read {shown}: {e}")).into()),
+        Err(InputError::NotText { .. }) => bail!("{shown} is damaged: not text"),
+        Err(e @ InputError::Read { .. }) => {
+            return Err(crate::exit::Environment(e.to_string()).into())
+        }
+        Err(e) => bail!("{e}"),
     };
     let value: Value = serde_json::from_str(&text)
         .map_err(|e| anyhow::anyhow!("{shown} is damaged: not complete JSON ({e})"))?;
@@ -693,7 +702,9 @@ pub fn merge<P: Plan>(shards: Vec<ShardFile>, out: Option<&Path>, force: bool) -
     let mut keys: Vec<String> = Vec::new();
     let mut runs: BTreeMap<usize, P::Run> = BTreeMap::new();
     let mut shard_dirs: Vec<(PathBuf, Shard)> = Vec::new();
+    let mut shard_files: Vec<PathBuf> = Vec::new();
     for file in shards {
+        shard_files.push(file.path.clone());
         let checked = check_shard::<P>(file)?;
         runs.extend(checked.runs);
         shard_dirs.push((checked.dir, checked.shard));
@@ -729,7 +740,8 @@ pub fn merge<P: Plan>(shards: Vec<ShardFile>, out: Option<&Path>, force: bool) -
             }
         }
     }
-    let out = prepare_out(&plan, Some(&target), force, None)?;
+    let inputs: Vec<&Path> = shard_files.iter().map(PathBuf::as_path).collect();
+    let out = prepare_out(&plan, Some(&target), force, None, &inputs)?;
     let runs: Vec<P::Run> = runs.into_values().collect();
     plan.write_table(&out, &runs)?;
     plan.finish(&out, &runs)
@@ -785,7 +797,7 @@ mod tests {
             for r in runs {
                 text.push_str(&format!("{} {:?} {:?}\n", r.seed, r.value, r.missing));
             }
-            biped_report::atomic_write(out.file("toy.md"), text.as_bytes())?;
+            out.write("toy.md", text.as_bytes())?;
             Ok(())
         }
         fn finish(&self, out: &OutDir, runs: &[ToyRun]) -> Result<ExitCode> {
@@ -870,7 +882,7 @@ mod tests {
         let plan = toy(&[3, 1, 4, 10, 5, 9, 2]);
         for jobs in [1, 3] {
             let out = dir.join(format!("j{jobs}"));
-            run(&plan, Some(&out), false, &options(jobs, None)).unwrap();
+            run(&plan, Some(&out), false, &options(jobs, None), &[]).unwrap();
         }
         let one = read(dir.join("j1/toy.md"));
         assert_eq!(one, read(dir.join("j3/toy.md")));
@@ -880,7 +892,7 @@ mod tests {
         let shards: Vec<PathBuf> = (1..=3).map(|k| dir.join(format!("s{k}"))).collect();
         for (k, s) in shards.iter().enumerate() {
             let spec = format!("{}/3", k + 1);
-            run(&plan, Some(s), false, &options(2, Some(&spec))).unwrap();
+            run(&plan, Some(s), false, &options(2, Some(&spec)), &[]).unwrap();
             assert!(
                 !s.join("toy.md").exists(),
                 "a shard writes only its partial table"
@@ -909,7 +921,7 @@ mod tests {
         let s: Vec<PathBuf> = (1..=3).map(|k| dir.join(format!("s{k}"))).collect();
         for (k, d) in s.iter().enumerate() {
             let spec = format!("{}/3", k + 1);
-            run(&plan, Some(d), false, &options(1, Some(&spec))).unwrap();
+            run(&plan, Some(d), false, &options(1, Some(&spec)), &[]).unwrap();
         }
         let refused = |dirs: &[PathBuf], named: &[&str]| {
             let e = format!("{:#}", merge_dirs(dirs, &dir.join("m")).unwrap_err());
@@ -932,6 +944,7 @@ mod tests {
             Some(&other),
             false,
             &options(1, Some("3/3")),
+            &[],
         )
         .unwrap();
         refused(
@@ -963,7 +976,7 @@ mod tests {
         // first, exits as interrupted, and merge refuses it naming the run missing.
         let mut stopped = toy(&[1, 2, 3, 4, 5]);
         stopped.interrupt_at = Some(4);
-        let e = run(&stopped, Some(&s[1]), true, &options(1, Some("2/3"))).unwrap_err();
+        let e = run(&stopped, Some(&s[1]), true, &options(1, Some("2/3")), &[]).unwrap_err();
         assert_eq!(crate::exit::code_for(&e), crate::exit::INTERRUPTED, "{e}");
         let partial: Value = serde_json::from_slice(&read(s[1].join(SHARD_FILE))).unwrap();
         assert_eq!(partial["complete"], false);
@@ -971,7 +984,7 @@ mod tests {
         // (A different plan, so a different fingerprint; the same plan stopped by a real
         // signal is what the CLI test interrupts.) Rerun the real plan's shard alone.
         refused(&s, &["s2", "different sweep"]);
-        run(&plan, Some(&s[1]), true, &options(1, Some("2/3"))).unwrap();
+        run(&plan, Some(&s[1]), true, &options(1, Some("2/3")), &[]).unwrap();
         merge_dirs(&s, &dir.join("m")).unwrap();
         let table = String::from_utf8(read(dir.join("m/toy.md"))).unwrap();
         assert_eq!(table.lines().count(), 5, "{table}");
@@ -982,11 +995,11 @@ mod tests {
         let dir = scratch("unfinished");
         let plan = toy(&[1, 2, 3, 4]);
         let s: Vec<PathBuf> = (1..=2).map(|k| dir.join(format!("s{k}"))).collect();
-        run(&plan, Some(&s[0]), false, &options(1, Some("1/2"))).unwrap();
+        run(&plan, Some(&s[0]), false, &options(1, Some("1/2")), &[]).unwrap();
         // Shard 2/2 as a killed process leaves it: its partial table as rewritten after its
         // first run, before the second ended.
         let keys = plan.keys();
-        let out = prepare_out(&plan, Some(&s[1]), false, None).unwrap();
+        let out = prepare_out(&plan, Some(&s[1]), false, None, &[]).unwrap();
         let mut finished = BTreeMap::new();
         finished.insert(1, plan.run(1).unwrap());
         let fp = fingerprint(&plan, &keys).unwrap();

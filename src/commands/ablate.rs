@@ -190,8 +190,8 @@ impl Plan for AblatePlan {
     fn finish(&self, out: &OutDir, _runs: &[RunResult]) -> Result<ExitCode> {
         eprintln!(
             "ablation table in {}, paired comparisons in {}",
-            out.file("ablation.md").display(),
-            out.file("comparison.md").display()
+            out.path("ablation.md").display(),
+            out.path("comparison.md").display()
         );
         Ok(ExitCode::SUCCESS)
     }
@@ -307,7 +307,7 @@ fn write_comparison(
         });
     }
     let md = comparison_markdown(first, &comparisons);
-    biped_report::atomic_write(out.file("comparison.md"), md.as_bytes())?;
+    out.write("comparison.md", md.as_bytes())?;
     out.json("comparison.json", &comparisons)?;
     Ok(())
 }
@@ -337,6 +337,12 @@ pub fn run(args: AblateArgs, quiet: bool) -> Result<ExitCode> {
         args.common.out.as_deref(),
         args.common.force,
         &args.sweep.options(quiet),
+        &args
+            .common
+            .scenario
+            .iter()
+            .map(|p| p.as_path())
+            .collect::<Vec<_>>(),
     )
 }
 

@@ -9,6 +9,7 @@
 use super::outcome::{learn_once, write_runs, RunResult};
 use crate::cli::BenchArgs;
 use crate::output::OutDir;
+use crate::stats::median;
 use crate::summary::{self, BenchSummary};
 use crate::sweep::{self, Plan};
 use anyhow::Result;
@@ -64,13 +65,6 @@ impl Plan for BenchPlan {
             .collect();
         walls.sort_by(f64::total_cmp);
         hours.sort_by(f64::total_cmp);
-        let median = |v: &[f64]| {
-            if v.is_empty() {
-                f64::NAN
-            } else {
-                v[v.len() / 2]
-            }
-        };
         let mean = |v: &[f64]| {
             if v.is_empty() {
                 None
@@ -118,7 +112,7 @@ impl Plan for BenchPlan {
             runs.len(),
             median(&walls),
             median(&hours),
-            out.file("bench.md").display()
+            out.path("bench.md").display()
         );
         Ok(if learned.len() == runs.len() {
             ExitCode::SUCCESS
@@ -144,5 +138,62 @@ pub fn run(args: BenchArgs, quiet: bool) -> Result<ExitCode> {
         args.common.out.as_deref(),
         args.common.force,
         &args.sweep.options(quiet),
+        &args
+            .common
+            .scenario
+            .iter()
+            .map(|p| p.as_path())
+            .collect::<Vec<_>>(),
     )
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn learned_run(seed: u64, sim_hours: f64, wall_seconds: f64) -> RunResult {
+        RunResult {
+            variant: "paper".into(),
+            seed,
+            learned: true,
+            learned_first: true,
+            sim_hours_to_learn: Some(sim_hours),
+            continue_sim_hours: 0.0,
+            sim_hours,
+            wall_seconds,
+            pretrain_wall_seconds: 1.0,
+            episodes: 10,
+            longest_walk_s: 80.0,
+            first_episodes_average_walk_s: 5.0,
+            confirmation_walks_s: vec![80.0; 3],
+            cost_of_transport: Some(1.0 + seed as f64),
+            obstacle_hits_per_step: Some(0.0),
+            peak_current_a: 10.0,
+            robustness_pass_fraction: None,
+            robustness_wall_seconds: 0.0,
+        }
+    }
+
+    #[test]
+    fn the_medians_of_two_seeds_are_the_means_of_their_values() {
+        let dir = std::env::temp_dir()
+            .join("biped-bench-tests")
+            .join(format!("median-{}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&dir);
+        let plan = BenchPlan {
+            scenario: Scenario::paper(),
+            seed: 1,
+            seeds: vec![1, 2],
+            robustness_episodes: 0,
+        };
+        let out = OutDir::prepare(Some(&dir), "bench", "paper", 1, false, &[]).unwrap();
+        let runs = [learned_run(1, 0.093, 10.0), learned_run(2, 0.140, 12.0)];
+        plan.finish(&out, &runs).unwrap();
+        let text = std::fs::read_to_string(dir.join("summary.json")).unwrap();
+        let s: serde_json::Value = serde_json::from_str(&text).unwrap();
+        assert_eq!(s["median_sim_hours_to_learn"], (0.093 + 0.140) / 2.0);
+        assert_eq!(s["median_wall_seconds_learned"], 11.0);
+        assert_eq!(s["median_cost_of_transport_learned"], 2.5);
+        assert_eq!(s["max_sim_hours_to_learn"], 0.140);
+    }
 }

@@ -38,7 +38,8 @@ pub fn run(args: EvalArgs, quiet: bool) -> Result<ExitCode> {
     let mut scenario = eval_scenario(&checkpoint, args.common.scenario.as_deref())?;
     apply_world(&mut scenario, &args.world, args.duration)?;
     let seed = args.common.seed.unwrap_or(checkpoint.seed);
-    let out = super::shared::prepare_run_dir(&args.common, "eval", &scenario, seed, None)?;
+    let out =
+        super::shared::prepare_run_dir(&args.common, "eval", &scenario, seed, &[&args.checkpoint])?;
     let mut controller = checkpoint_controller(&checkpoint, args.keep_learning)?;
     let sim = Simulator::new(scenario.robot.clone(), scenario.sim.clone(), seed)?;
     // A skeleton every 0.1 s for the pictures; none when there are no pictures to draw.
@@ -137,7 +138,7 @@ fn write_pictures(
     walk_s: f64,
 ) -> Result<()> {
     for picture in walk_pictures(skeletons, period_s, walk_s) {
-        let path = out.file(picture.file);
+        let path = out.new_file(picture.file)?;
         let warning = match picture.animation_delay_ms {
             None => biped_report::chronophotograph(path, &picture.frames, &picture.spec)?,
             Some(delay_ms) => {

@@ -129,7 +129,7 @@ fn wanted(only: &Option<Vec<u32>>) -> Result<Vec<u32>> {
 pub fn run(args: FiguresArgs, quiet: bool) -> Result<ExitCode> {
     let wanted = wanted(&args.only)?;
     let (scenario, seed) = scenario_and_seed(&args.common)?;
-    let out = super::shared::prepare_run_dir(&args.common, "figures", &scenario, seed, None)?;
+    let out = super::shared::prepare_run_dir(&args.common, "figures", &scenario, seed, &[])?;
     let want = |range: &[u32]| wanted.iter().any(|n| range.contains(n));
     let need_eval = want(&[15, 16, 17, 18, 19, 20, 21, 22, 23]);
     let need_hw = want(&[14]);
@@ -838,6 +838,6 @@ fn write_index(
             .collect::<Vec<_>>()
             .join(", ")
     )?;
-    biped_report::atomic_write(out.file("index.md"), s.as_bytes())?;
+    out.write("index.md", s.as_bytes())?;
     Ok(())
 }

@@ -33,12 +33,12 @@ pub fn run(args: LearnArgs, quiet: bool) -> Result<ExitCode> {
     refuse_hardware_flags(&args)?;
     let started = Instant::now();
     let from = match &args.from {
-        Some(p) => Some(load_checkpoint(p)?),
+        Some(p) => Some((load_checkpoint(p)?, p)),
         None => None,
     };
     let (mut scenario, seed) = match &from {
-        Some(c) => (
-            scenario_for(c, args.common.scenario.as_deref())?,
+        Some((c, path)) => (
+            scenario_for(c, path, args.common.scenario.as_deref())?,
             args.common.seed.unwrap_or(c.seed),
         ),
         None => scenario_and_seed(&args.common)?,
@@ -46,16 +46,11 @@ pub fn run(args: LearnArgs, quiet: bool) -> Result<ExitCode> {
     if let Some(h) = args.continue_sim_hours {
         scenario.learning.continue_sim_hours = h;
     }
-    let out = super::shared::prepare_run_dir(
-        &args.common,
-        "learn",
-        &scenario,
-        seed,
-        args.from.as_deref(),
-    )?;
+    let inputs: Vec<&std::path::Path> = args.from.as_deref().into_iter().collect();
+    let out = super::shared::prepare_run_dir(&args.common, "learn", &scenario, seed, &inputs)?;
 
     let (checkpoint, pretrain_wall) = match from {
-        Some(c) => (c, 0.0),
+        Some((c, _)) => (c, 0.0),
         None => {
             let t = Instant::now();
             let (c, _) = pretrain_in_sim(&scenario, seed, quiet)
@@ -81,7 +76,7 @@ pub fn run(args: LearnArgs, quiet: bool) -> Result<ExitCode> {
                 "checkpoint saved after {} episodes ({:.3} simulated hours); resume with --from {}",
                 progress.episodes,
                 progress.walking_s / 3600.0,
-                out.file("checkpoint.json").display()
+                out.path("checkpoint.json").display()
             ),
         }
         .into());

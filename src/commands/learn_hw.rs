@@ -7,7 +7,9 @@
 //! SIGTERM or any error it sends torque off first, and only then is the checkpoint written
 //! (exit 130 after a signal).
 
-use super::shared::{eval_scenario, load_checkpoint, scenario_for, write_learning_figures};
+use super::shared::{
+    eval_scenario, load_checkpoint, prepare_out_dir, scenario_for, write_learning_figures,
+};
 use crate::cli::{EvalArgs, LearnArgs};
 use crate::output::OutDir;
 use crate::summary::{self, EvalHwSummary, LearnHwSummary, Walks};
@@ -63,16 +65,9 @@ pub fn run(args: LearnArgs, quiet: bool) -> Result<ExitCode> {
         bail!("--hw needs --from CHECKPOINT: the robot learns from a controller trained in simulation (section 4.3)");
     };
     let checkpoint = load_checkpoint(from)?;
-    let scenario = hardware_scenario(&checkpoint, args.common.scenario.as_deref())?;
+    let scenario = hardware_scenario(&checkpoint, from, args.common.scenario.as_deref())?;
     let seed = args.common.seed.unwrap_or(checkpoint.seed);
-    let out = OutDir::prepare(
-        args.common.out.as_deref(),
-        "learn-hw",
-        &scenario.name,
-        seed,
-        args.common.force,
-        Some(from),
-    )?;
+    let out = prepare_out_dir(&args.common, "learn-hw", &scenario, seed, &[from])?;
     let mut robot = open(&port, &scenario, args.baud, args.no_pacing, args.auto_reset)?;
     out.scenario(&scenario, seed)?;
     let started = Instant::now();
@@ -137,8 +132,12 @@ pub fn run(args: LearnArgs, quiet: bool) -> Result<ExitCode> {
 
 /// The scenario the robot learns with: the checkpoint's, or `override_path`'s, with the
 /// bang-bang posture controller on (a checkpoint from the hardware phase has it already).
-fn hardware_scenario(checkpoint: &Checkpoint, override_path: Option<&Path>) -> Result<Scenario> {
-    let scenario = scenario_for(checkpoint, override_path)?;
+fn hardware_scenario(
+    checkpoint: &Checkpoint,
+    checkpoint_path: &Path,
+    override_path: Option<&Path>,
+) -> Result<Scenario> {
+    let scenario = scenario_for(checkpoint, checkpoint_path, override_path)?;
     Ok(if checkpoint.stage == Stage::LearnedHardware {
         scenario
     } else {
@@ -245,13 +244,12 @@ pub fn eval(args: EvalArgs, _quiet: bool) -> Result<ExitCode> {
     let port = args.hw.clone().expect("--hw given");
     let scenario = eval_scenario(&checkpoint, args.common.scenario.as_deref())?;
     let seed = args.common.seed.unwrap_or(checkpoint.seed);
-    let out = OutDir::prepare(
-        args.common.out.as_deref(),
+    let out = prepare_out_dir(
+        &args.common,
         "eval-hw",
-        &scenario.name,
+        &scenario,
         seed,
-        args.common.force,
-        None,
+        &[&args.checkpoint],
     )?;
     let mut robot = open(&port, &scenario, args.baud, args.no_pacing, args.auto_reset)?;
     out.scenario(&scenario, seed)?;

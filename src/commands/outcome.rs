@@ -217,7 +217,7 @@ pub fn write_runs(out: &OutDir, name: &str, runs: &[RunResult]) -> Result<()> {
         ));
     }
     out.csv(&format!("{name}.csv"), &table)?;
-    biped_report::atomic_write(out.file(&format!("{name}.md")), md.as_bytes())?;
+    out.write(&format!("{name}.md"), md.as_bytes())?;
     out.json(&format!("{name}.json"), runs)?;
     Ok(())
 }

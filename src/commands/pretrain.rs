@@ -18,7 +18,7 @@ use std::time::Instant;
 
 pub fn run(args: PretrainArgs, quiet: bool) -> Result<ExitCode> {
     let (scenario, seed) = scenario_and_seed(&args.common)?;
-    let out = super::shared::prepare_run_dir(&args.common, "pretrain", &scenario, seed, None)?;
+    let out = super::shared::prepare_run_dir(&args.common, "pretrain", &scenario, seed, &[])?;
     let started = Instant::now();
     let (checkpoint, report) = match pretrain_in_sim(&scenario, seed, quiet) {
         Ok(done) => done,

@@ -82,7 +82,7 @@ impl Plan for RobustnessPlan {
             }
             csv.push('\n');
         }
-        biped_report::atomic_write(out.file("robustness.csv"), csv.as_bytes())?;
+        out.write("robustness.csv", csv.as_bytes())?;
         out.json(
             "robustness.json",
             &json!({
@@ -135,5 +135,6 @@ pub fn run(args: RobustnessArgs, quiet: bool) -> Result<ExitCode> {
         args.out.as_deref(),
         args.force,
         &args.sweep.options(quiet),
+        &[&args.checkpoint],
     )
 }

@@ -16,7 +16,7 @@ use biped_control::checkpoint::{Checkpoint, Stage};
 use biped_control::learning::Progress;
 use biped_control::pretrain::{pretrain, PretrainReport};
 use biped_control::robustness::{self, CaseResult, Learned, CASES};
-use biped_control::{ControlError, Scenario};
+use biped_control::{ControlError, Controller, Scenario};
 use biped_robot::Stoppable;
 use biped_sim::Simulator;
 use std::path::Path;
@@ -51,32 +51,50 @@ pub fn apply_world(
     Ok(())
 }
 
-/// Load a checkpoint file, with errors naming it.
+/// Load a checkpoint file (a regular file within `biped_robot::input::MAX_CHECKPOINT_BYTES`),
+/// every value range-checked, with errors naming it.
 pub fn load_checkpoint(path: &Path) -> Result<Checkpoint> {
-    let label = path.display().to_string();
-    let text =
-        std::fs::read_to_string(path).with_context(|| format!("cannot read checkpoint {label}"))?;
-    Ok(Checkpoint::from_json(&label, &text)?)
+    Ok(Checkpoint::load(path)?)
 }
 
 /// The scenario to run a checkpoint with: its own, or `override_path`'s if given, which must
-/// describe the same robot design.
-pub fn scenario_for(checkpoint: &Checkpoint, override_path: Option<&Path>) -> Result<Scenario> {
+/// describe the same robot design and build a controller the checkpoint's state loads into
+/// (CMACs of the same sizes). `checkpoint_path` names the checkpoint in errors.
+pub fn scenario_for(
+    checkpoint: &Checkpoint,
+    checkpoint_path: &Path,
+    override_path: Option<&Path>,
+) -> Result<Scenario> {
     match override_path {
         None => Ok(checkpoint.scenario.clone()),
         Some(p) => {
             let s = Scenario::load(Some(p))?;
-            if s.robot.model != checkpoint.scenario.robot.model {
-                bail!(
-                    "{}: this scenario's robot is `{}`, but the checkpoint was trained for `{}`",
+            same_robot(checkpoint, p, &s)?;
+            let mut controller = Controller::new(&s, checkpoint.seed)?;
+            controller.load(&checkpoint.controller).with_context(|| {
+                format!(
+                    "{}: the controller of this scenario does not fit checkpoint {}",
                     p.display(),
-                    s.robot.model,
-                    checkpoint.scenario.robot.model
-                );
-            }
+                    checkpoint_path.display()
+                )
+            })?;
             Ok(s)
         }
     }
+}
+
+/// Refuse the scenario `s`, read from `path`, unless it describes the robot design the
+/// checkpoint was trained for.
+fn same_robot(checkpoint: &Checkpoint, path: &Path, s: &Scenario) -> Result<()> {
+    if s.robot.model != checkpoint.scenario.robot.model {
+        bail!(
+            "{}: this scenario's robot is `{}`, but the checkpoint was trained for `{}`",
+            path.display(),
+            s.robot.model,
+            checkpoint.scenario.robot.model
+        );
+    }
+    Ok(())
 }
 
 /// The scenario an evaluation runs: the checkpoint's, with the world (`robot`, `sim`, and the
@@ -86,7 +104,8 @@ pub fn eval_scenario(checkpoint: &Checkpoint, override_path: Option<&Path>) -> R
     let Some(path) = override_path else {
         return Ok(checkpoint.scenario.clone());
     };
-    let given = scenario_for(checkpoint, Some(path))?;
+    let given = Scenario::load(Some(path))?;
+    same_robot(checkpoint, path, &given)?;
     let mut used = checkpoint.scenario.clone();
     used.name = given.name.clone();
     used.description = given.description.clone();
@@ -248,23 +267,37 @@ pub fn sim_worlds(
 }
 
 /// The output directory of a run of `command` from the common flags (`--out`, `--force`),
-/// prepared (`keep`: a checkpoint inside it that the run starts from and must not remove),
-/// with the scenario and seed the run uses written as `scenario.json`.
+/// prepared, with the scenario and seed the run uses written as `scenario.json`. `--force`
+/// never removes the files the command reads: `--scenario`'s and `inputs` (a checkpoint).
 pub fn prepare_run_dir(
     common: &Common,
     command: &str,
     scenario: &Scenario,
     seed: u64,
-    keep: Option<&Path>,
+    inputs: &[&Path],
 ) -> Result<OutDir> {
-    let out = OutDir::prepare(
+    let out = prepare_out_dir(common, command, scenario, seed, inputs)?;
+    out.scenario(scenario, seed)?;
+    Ok(out)
+}
+
+/// [`prepare_run_dir`] without writing `scenario.json` (a run on a robot writes it once the
+/// robot answered).
+pub fn prepare_out_dir(
+    common: &Common,
+    command: &str,
+    scenario: &Scenario,
+    seed: u64,
+    inputs: &[&Path],
+) -> Result<OutDir> {
+    let mut read: Vec<&Path> = inputs.to_vec();
+    read.extend(common.scenario.as_deref());
+    OutDir::prepare(
         common.out.as_deref(),
         command,
         &scenario.name,
         seed,
         common.force,
-        keep,
-    )?;
-    out.scenario(scenario, seed)?;
-    Ok(out)
+        &read,
+    )
 }

@@ -5,7 +5,6 @@
 
 use super::shared::{apply_world, scenario_and_seed};
 use crate::cli::{FixedController, SimArgs};
-use crate::output::OutDir;
 use crate::summary::{self, SimSummary};
 use anyhow::Result;
 use biped_report::Table;
@@ -31,14 +30,7 @@ struct Stand {
 pub fn run(args: SimArgs, quiet: bool) -> Result<ExitCode> {
     let (mut scenario, seed) = scenario_and_seed(&args.common)?;
     apply_world(&mut scenario, &args.world, args.duration)?;
-    let out = OutDir::prepare(
-        args.common.out.as_deref(),
-        "sim",
-        &scenario.name,
-        seed,
-        args.common.force,
-        None,
-    )?;
+    let out = super::shared::prepare_out_dir(&args.common, "sim", &scenario, seed, &[])?;
     let robot_params = scenario.robot.clone();
     let mut sim = Simulator::new(robot_params.clone(), scenario.sim.clone(), seed)?;
     let reset = sim.reset(Some(seed))?;

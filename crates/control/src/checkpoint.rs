@@ -2,13 +2,20 @@
 //! Gaussian unit's random stream), the scenario and seed it belongs to, and where the run
 //! stands, under a format name and version. Files are written atomically by the caller (the
 //! CLI uses `biped_report::write_json`, a temporary file renamed over the target); reading
-//! refuses another format, another version, or a damaged file, with a message saying which.
+//! refuses another format, another version, or a damaged file, with a message saying which,
+//! and then checks every value it holds as a scenario's are checked (finite, in range, the
+//! field named): its scenario, where the run stands (`Progress::validate`), what pre-training
+//! measured, and the controller's state, loaded into the controller its scenario builds
+//! (`Controller::load` refuses CMACs of another shape and weights out of range).
 
-use crate::controller::ControllerState;
+use crate::controller::{Controller, ControllerState};
+use crate::error::ControlError;
 use crate::learning::Progress;
 use crate::pretrain::PretrainReport;
 use crate::scenario::Scenario;
+use biped_robot::Check;
 use serde::{Deserialize, Serialize};
+use std::path::Path;
 
 /// The `format` field of every checkpoint file.
 pub const FORMAT: &str = "biped-checkpoint";
@@ -65,10 +72,19 @@ pub enum CheckpointError {
     Version {
         /// The file, as the caller named it.
         file: String,
-        /// The version in the file (0 if it has none).
-        found: u64,
+        /// The `format_version` in the file as written there (`"2"` for a string, `none` when
+        /// it has none).
+        found: String,
         /// [`FORMAT_VERSION`].
         expected: u32,
+    },
+    /// The file could not be read: missing, not a regular file, too large, not text.
+    #[error("{file}: cannot read the checkpoint: {problem}")]
+    Unreadable {
+        /// The file, as the caller named it.
+        file: String,
+        /// What is wrong (`biped_robot::input::InputError::problem`).
+        problem: String,
     },
     /// The file is not JSON, lacks or mistypes a field, or holds an invalid scenario.
     #[error("{file}: damaged checkpoint: {detail}")]
@@ -76,6 +92,16 @@ pub enum CheckpointError {
         /// The file, as the caller named it.
         file: String,
         /// The JSON parser's or the scenario check's message.
+        detail: String,
+    },
+    /// The file parses, but a value it holds is out of range (a negative walking time, a
+    /// learning rate below 0, a weight no learning produces) or its controller state does not
+    /// fit its scenario.
+    #[error("{file}: invalid checkpoint: {detail}")]
+    Invalid {
+        /// The file, as the caller named it.
+        file: String,
+        /// The field and what is wrong with it.
         detail: String,
     },
 }
@@ -119,16 +145,16 @@ impl Checkpoint {
                 });
             }
         }
-        let found = value
-            .get("format_version")
-            .and_then(|v| v.as_u64())
-            .unwrap_or(0);
-        if found != FORMAT_VERSION as u64 {
-            return Err(CheckpointError::Version {
-                file: file.into(),
-                found,
-                expected: FORMAT_VERSION,
-            });
+        match value.get("format_version") {
+            Some(v) if v.as_u64() == Some(FORMAT_VERSION as u64) => {}
+            found => {
+                return Err(CheckpointError::Version {
+                    file: file.into(),
+                    // As written: a string "2" is not the version 2, and must not read as 0.
+                    found: found.map_or_else(|| "none".to_string(), |v| v.to_string()),
+                    expected: FORMAT_VERSION,
+                });
+            }
         }
         let checkpoint: Checkpoint =
             serde_json::from_value(value).map_err(|e| CheckpointError::Damaged {
@@ -142,7 +168,47 @@ impl Checkpoint {
                 file: file.into(),
                 detail: e.to_string(),
             })?;
+        checkpoint.validate(file)?;
         Ok(checkpoint)
+    }
+
+    /// Read and parse the checkpoint file at `path` (a regular file of at most
+    /// [`biped_robot::input::MAX_CHECKPOINT_BYTES`]); errors name it as given.
+    pub fn load(path: &Path) -> Result<Checkpoint, CheckpointError> {
+        let file = path.display().to_string();
+        let text = biped_robot::input::read_text(
+            path,
+            biped_robot::input::MAX_CHECKPOINT_BYTES,
+            "a checkpoint",
+        )
+        .map_err(|e| CheckpointError::Unreadable {
+            file: file.clone(),
+            problem: e.problem(),
+        })?;
+        Checkpoint::from_json(&file, &text)
+    }
+
+    /// Check every value beyond its scenario (which `from_json` has checked): where the run
+    /// stands, what pre-training measured, and the controller's state, which must load into
+    /// the controller of the checkpoint's own scenario.
+    pub fn validate(&self, file: &str) -> Result<(), CheckpointError> {
+        let invalid = |detail: String| CheckpointError::Invalid {
+            file: file.into(),
+            detail,
+        };
+        let field =
+            |e: biped_robot::ScenarioError| invalid(format!("field `{}` {}", e.field, e.problem));
+        let top = Check::new(file);
+        self.progress.validate(&top.at("progress")).map_err(field)?;
+        if let Some(report) = &self.pretrain {
+            report.validate(&top.at("pretrain")).map_err(field)?;
+        }
+        let mut controller = Controller::new(&self.scenario, self.seed)
+            .map_err(|e| invalid(format!("its scenario does not build a controller: {e}")))?;
+        controller.load(&self.controller).map_err(|e| match e {
+            ControlError::Checkpoint(detail) => invalid(detail),
+            other => invalid(other.to_string()),
+        })
     }
 
     /// The checkpoint as compact JSON text.

@@ -19,8 +19,9 @@ use crate::error::ControlError;
 use crate::gait::ideal_support;
 use crate::guardian::{Guardian, GuardianRole, Proposal};
 use crate::guardians::{
-    BangBangGuardian, EnergyGuardian, HeightGuardian, PostureGuardian, StepGuardian,
+    check_weights, BangBangGuardian, EnergyGuardian, HeightGuardian, PostureGuardian, StepGuardian,
 };
+pub use crate::guardians::{MAX_ANGLE_WEIGHT_RAD, MAX_CRITIC_WEIGHT};
 use crate::scenario::{ExplorationKind, GuardianLearning, Scenario, SearchScope};
 use crate::search::EpisodeSearch;
 use biped_learn::{Exploration, ExplorationRule, SrvParams, SsrParams};
@@ -567,12 +568,21 @@ impl Controller {
 
     /// Restore a saved state into a controller built from the same scenario. A guardian
     /// missing from the state keeps its fresh weights (e.g. the bang-bang controller added
-    /// for the hardware phase).
+    /// for the hardware phase). Refused, naming the field (`controller.cpg`, ...): a CMAC of
+    /// another shape, a weight out of range ([`MAX_ANGLE_WEIGHT_RAD`] for the CPG and the
+    /// guardians' actions, [`MAX_CRITIC_WEIGHT`] for critics), and an episode search whose
+    /// rate or state is out of range.
     pub fn load(&mut self, state: &ControllerState) -> Result<(), ControlError> {
         if state.cpg.config() != self.cpg.cmac.config() {
             return Err(ControlError::Checkpoint(
-                "the CPG CMAC is configured differently from the scenario's".into(),
+                "field `controller.cpg`: the CPG CMAC is configured differently from the \
+                 scenario's (`cpg.size`)"
+                    .into(),
             ));
+        }
+        check_weights(&state.cpg, "controller.cpg", MAX_ANGLE_WEIGHT_RAD, " rad")?;
+        if let Some(saved) = &state.episode_search {
+            saved.validate("controller.episode_search", state.cpg.weights().len())?;
         }
         self.cpg.cmac = state.cpg.clone();
         for g in &mut self.guardians {

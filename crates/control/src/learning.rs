@@ -29,7 +29,7 @@ use crate::episode::{run_episode, EpisodeSummary, Schedule};
 use crate::error::ControlError;
 use crate::scenario::Scenario;
 use crate::search::{episode_reinforcement, sensed_cost_of_transport};
-use biped_robot::{FailureReason, Readings, Robot};
+use biped_robot::{Check, FailureReason, Readings, Robot, ScenarioError};
 use serde::{Deserialize, Serialize};
 
 /// One episode of the learning run.
@@ -54,6 +54,10 @@ pub struct EpisodeRow {
     #[serde(default)]
     pub frozen: bool,
 }
+
+/// The longest time a loaded `Progress` may hold, s (about 30 years: no run walks that long;
+/// a larger or negative time is a damaged or edited checkpoint).
+pub const MAX_PROGRESS_S: f64 = 1e9;
 
 /// Where a learning run stands; saved in checkpoints so a run resumes where it stopped.
 #[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
@@ -103,6 +107,61 @@ impl Progress {
         } else {
             tail.iter().map(|r| r.walk_s).sum::<f64>() / tail.len() as f64
         }
+    }
+
+    /// Check a loaded progress as a scenario is checked (`c` names the file and the section):
+    /// every time finite, not negative and at most [`MAX_PROGRESS_S`], every fraction in
+    /// [0, 1], the time to learn within the time walked, and one row per episode.
+    pub fn validate(&self, c: &Check) -> Result<(), ScenarioError> {
+        let time = |c: &Check, name: &str, v: f64| c.within(name, v, 0.0, MAX_PROGRESS_S, "s");
+        time(c, "walking_s", self.walking_s)?;
+        time(c, "dead_s", self.dead_s)?;
+        time(c, "longest_walk_s", self.longest_walk_s)?;
+        if let Some(t) = self.walking_s_to_learn {
+            c.within(
+                "walking_s_to_learn",
+                t,
+                0.0,
+                self.walking_s,
+                "s (within walking_s)",
+            )?;
+        }
+        for (name, walks) in [
+            ("confirmation_walks_s", &self.confirmation_walks_s),
+            (
+                "final_confirmation_walks_s",
+                &self.final_confirmation_walks_s,
+            ),
+        ] {
+            for (i, &w) in walks.iter().enumerate() {
+                time(c, &format!("{name}[{i}]"), w)?;
+            }
+        }
+        if self.rows.len() as u64 != self.episodes {
+            return Err(c.error(
+                "rows",
+                format!(
+                    "has {} episodes, but `episodes` = {}: every episode has one row",
+                    self.rows.len(),
+                    self.episodes
+                ),
+            ));
+        }
+        for (i, r) in self.rows.iter().enumerate() {
+            let row = c.at(&format!("rows[{i}]"));
+            time(&row, "end_s", r.end_s)?;
+            time(&row, "walk_s", r.walk_s)?;
+            time(&row, "dead_time_s", r.dead_time_s)?;
+            row.within("posture_fraction", r.posture_fraction, 0.0, 1.0, "")?;
+            row.within(
+                "odometry_m",
+                r.odometry_m,
+                -MAX_PROGRESS_S,
+                MAX_PROGRESS_S,
+                "m",
+            )?;
+        }
+        Ok(())
     }
 
     /// Add an episode's outcome; returns whether it was a target walk (the target length,

@@ -22,7 +22,7 @@ use crate::guardian::{Guardian, GuardianRole, Proposal};
 use crate::guardians::PostureGuardian;
 use crate::learning::{episode_seed, learning_schedule};
 use crate::scenario::Scenario;
-use biped_robot::Robot;
+use biped_robot::{Check, Robot, ScenarioError};
 use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize};
@@ -52,6 +52,42 @@ pub struct PretrainReport {
     pub posture: PhaseReport,
     /// The critics (zero counts if the phase was skipped).
     pub critics: PhaseReport,
+}
+
+impl PretrainReport {
+    /// Check a loaded report (`c` names the file and the section): every figure finite, not
+    /// negative and at most 1e9 (errors of rad, or of critics within [-1, 0], that large are no
+    /// measurement).
+    pub fn validate(&self, c: &Check) -> Result<(), ScenarioError> {
+        let cpg = c.at("cpg");
+        let big = 1e9;
+        cpg.within(
+            "train_rms_error_rad",
+            self.cpg.train_rms_error_rad,
+            0.0,
+            big,
+            "rad",
+        )?;
+        cpg.within(
+            "held_out_rms_error_rad",
+            self.cpg.held_out_rms_error_rad,
+            0.0,
+            big,
+            "rad",
+        )?;
+        for (name, phase) in [("posture", &self.posture), ("critics", &self.critics)] {
+            let p = c.at(name);
+            p.within(
+                "sim_s",
+                phase.sim_s,
+                0.0,
+                crate::learning::MAX_PROGRESS_S,
+                "s",
+            )?;
+            p.within("final_error", phase.final_error, 0.0, big, "")?;
+        }
+        Ok(())
+    }
 }
 
 /// Reports progress of a phase: its name and the fraction done.

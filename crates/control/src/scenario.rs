@@ -740,16 +740,22 @@ impl Scenario {
             .expect("the embedded hardware scenario is valid (a test checks it)")
     }
 
-    /// Read a scenario file, or the embedded default for `None`.
+    /// Read a scenario file (a regular file of at most
+    /// [`biped_robot::input::MAX_SCENARIO_BYTES`]), or the embedded default for `None`.
     pub fn load(path: Option<&std::path::Path>) -> Result<Scenario, ScenarioError> {
         match path {
             None => Ok(Scenario::paper()),
             Some(p) => {
                 let label = p.display().to_string();
-                let text = std::fs::read_to_string(p).map_err(|e| ScenarioError {
+                let text = biped_robot::input::read_text(
+                    p,
+                    biped_robot::input::MAX_SCENARIO_BYTES,
+                    "a scenario",
+                )
+                .map_err(|e| ScenarioError {
                     file: label.clone(),
                     field: String::new(),
-                    problem: format!("cannot be read: {e}"),
+                    problem: e.problem(),
                 })?;
                 Scenario::from_json(&label, &text)
             }

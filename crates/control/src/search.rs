@@ -105,6 +105,50 @@ impl EpisodeSearch {
         }
     }
 
+    /// Check a loaded search (`what` is its field path) for a CPG of `weights` weights: the
+    /// rate within the scenario's range (`actor.episode_search.alpha`, [0, 10]), a perturbation
+    /// under way and the trust region's displacements of the CPG's length, each finite and
+    /// within [`crate::controller::MAX_ANGLE_WEIGHT_RAD`], the reinforcement finite.
+    pub fn validate(&self, what: &str, weights: usize) -> Result<(), ControlError> {
+        let bad = |field: &str, problem: String| {
+            ControlError::Checkpoint(format!("field `{what}.{field}` {problem}"))
+        };
+        if !(0.0..=10.0).contains(&self.alpha) {
+            return Err(bad(
+                "alpha",
+                format!("= {}: allowed range is [0, 10]", self.alpha),
+            ));
+        }
+        let bound = crate::controller::MAX_ANGLE_WEIGHT_RAD;
+        let angles = |field: &str, v: &[f64]| -> Result<(), ControlError> {
+            if v.len() != weights {
+                return Err(bad(
+                    field,
+                    format!("has {} values, the CPG {weights} weights", v.len()),
+                ));
+            }
+            match v.iter().position(|x| !(x.abs() <= bound)) {
+                None => Ok(()),
+                Some(i) => Err(bad(
+                    &format!("{field}[{i}]"),
+                    format!("= {}: allowed range is [-{bound}, {bound}] rad", v[i]),
+                )),
+            }
+        };
+        if let Some(half) = &self.pair {
+            angles("pair.eps", &half.eps)?;
+            if let Some(r) = half.r_plus {
+                if !r.is_finite() {
+                    return Err(bad("pair.r_plus", format!("= {r}: must be finite")));
+                }
+            }
+        }
+        if let Some(d) = &self.displacement_rad {
+            angles("displacement_rad", d)?;
+        }
+        Ok(())
+    }
+
     /// The controller has just been confirmed: with a trust region, the search's updates
     /// are bounded from here on to `trust_region_rad` per weight around these weights.
     pub fn anchor(&mut self, cpg: &Cpg) {

@@ -8,9 +8,11 @@
 //! - [`kinematics`]: posture, body height and foot positions from encoders, and the leg's
 //!   forward and inverse kinematics.
 //! - [`joints`]: joint indexing and sign conventions.
+//! - [`input`]: reading a command's input files (regular files within a size limit only).
 //! - [`stop`]: `Stoppable`, a robot that a signal handler can stop at the next control period.
 //! - [`validate`]: scenario parsing and range checks with errors naming file and field.
 
+pub mod input;
 pub mod joints;
 pub mod kinematics;
 pub mod params;

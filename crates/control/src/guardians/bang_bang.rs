@@ -102,8 +102,10 @@ impl Guardian for BangBangGuardian {
     }
 
     fn load(&mut self, state: &serde_json::Value) -> Result<(), ControlError> {
-        let cmac: biped_learn::Cmac = from_json(state, "bang-bang controller")?;
-        same_shape(&cmac, &self.actor.cmac, "bang-bang actor")?;
+        let what = "controller.guardians.bang_bang";
+        let cmac: biped_learn::Cmac = from_json(state, what)?;
+        same_shape(&cmac, &self.actor.cmac, what)?;
+        super::check_weights(&cmac, what, super::MAX_ANGLE_WEIGHT_RAD, " rad")?;
         self.actor.cmac = cmac;
         Ok(())
     }

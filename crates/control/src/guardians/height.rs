@@ -113,6 +113,6 @@ impl Guardian for HeightGuardian {
     }
 
     fn load(&mut self, state: &serde_json::Value) -> Result<(), ControlError> {
-        self.core.load(state, "height guardian")
+        self.core.load(state, "controller.guardians.height")
     }
 }

@@ -62,6 +62,34 @@ pub(crate) fn same_shape(saved: &Cmac, current: &Cmac, what: &str) -> Result<(),
     Ok(())
 }
 
+/// The largest |weight| a loaded CMAC whose outputs are joint angles or corrections of them
+/// (the CPG, the guardians' action CMACs) may hold, rad: a whole turn. Every joint's limits are
+/// within 2.2 rad of zero and the weights of such a CMAC learn towards actions within them, so
+/// a larger weight is a damaged or edited checkpoint (one of 1e308 turns the sum of the layers
+/// into infinity, and the action into NaN).
+pub const MAX_ANGLE_WEIGHT_RAD: f64 = std::f64::consts::TAU;
+
+/// The largest |weight| a loaded critic CMAC may hold. Its predictions stay within [-1, 0]
+/// (see [`violation_reinforcement`]) and checkpoints of earlier rules hold weights up to
+/// about 11; the bound only keeps a prediction finite through every sum and product.
+pub const MAX_CRITIC_WEIGHT: f64 = 1e6;
+
+/// Refuse a loaded CMAC `what` (a field path, e.g. `cpg`) with a weight beyond `bound`.
+pub(crate) fn check_weights(
+    cmac: &Cmac,
+    what: &str,
+    bound: f64,
+    unit: &str,
+) -> Result<(), ControlError> {
+    match cmac.weights().iter().position(|w| !(w.abs() <= bound)) {
+        None => Ok(()),
+        Some(i) => Err(ControlError::Checkpoint(format!(
+            "field `{what}.weights[{i}]` = {}: allowed range is [-{bound}, {bound}]{unit}",
+            cmac.weights()[i]
+        ))),
+    }
+}
+
 /// The saved state of a guardian with an action CMAC and a TD critic (posture, height).
 #[derive(serde::Serialize, serde::Deserialize)]
 struct ActorCriticState {
@@ -137,7 +165,8 @@ impl ActorCritic {
         })
     }
 
-    /// Restore what `save` wrote, refusing CMACs of another shape.
+    /// Restore what `save` wrote, refusing CMACs of another shape and weights out of range;
+    /// `what` is the state's field path (`controller.guardians.posture`).
     pub fn load(&mut self, state: &serde_json::Value, what: &str) -> Result<(), ControlError> {
         let saved: ActorCriticState = from_json(state, what)?;
         same_shape(&saved.actor, &self.actor.cmac, &format!("{what} actor"))?;
@@ -145,6 +174,18 @@ impl ActorCritic {
             saved.critic.cmac(),
             self.critic.cmac(),
             &format!("{what} critic"),
+        )?;
+        check_weights(
+            &saved.actor,
+            &format!("{what}.actor"),
+            MAX_ANGLE_WEIGHT_RAD,
+            " rad",
+        )?;
+        check_weights(
+            saved.critic.cmac(),
+            &format!("{what}.critic.cmac"),
+            MAX_CRITIC_WEIGHT,
+            "",
         )?;
         self.actor.cmac = saved.actor;
         self.critic = saved.critic;

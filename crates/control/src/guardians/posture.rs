@@ -129,6 +129,6 @@ impl Guardian for PostureGuardian {
     }
 
     fn load(&mut self, state: &serde_json::Value) -> Result<(), ControlError> {
-        self.core.load(state, "posture guardian")
+        self.core.load(state, "controller.guardians.posture")
     }
 }
