@@ -40,7 +40,8 @@ pub enum Command {
     /// Regenerate every data figure of the paper (11, 13-27) from one scenario and seed, as CSV
     /// and PNG with an index.md beside the paper's captions (`--only` picks some).
     Figures(FiguresArgs),
-    /// Emulate a robot behind a pseudo-terminal: prints the port path, then serves the wire protocol.
+    /// Emulate a robot behind a pseudo-terminal: prints the port path, then serves the wire
+    /// protocol to one host (with --serve, to host after host).
     Emulate(EmulateArgs),
     /// Run the ablations (no pre-training, no guardian, SRV instead of SSR) over seeds and write a table.
     Ablate(AblateArgs),
@@ -265,6 +266,10 @@ pub struct EmulateArgs {
     /// Probability per byte of corrupting, dropping or delaying it (for testing).
     #[arg(long, default_value = "0", value_parser = parse_probability)]
     pub fault_rate: f64,
+    /// Keep serving host after host on the same port (each meets the robot as the emulator
+    /// boots it) until SIGINT or SIGTERM; without it the emulator ends when the host hangs up.
+    #[arg(long)]
+    pub serve: bool,
 }
 
 /// What `bench` and `ablate` do with each run after its first confirmed walk, and how much

@@ -2,7 +2,7 @@
 //! `Ok(code)` when it ran (0 done, 1 ran but missed its goal) and `Err` otherwise; the error's
 //! chain says which of the other codes applies: 130 when a signal stopped the run, 3 when the
 //! environment failed (an output could not be written, the serial link or the robot failed, a
-//! port that exists could not be opened), 2 for everything else, which is bad input (a flag, a
+//! port that exists could not be opened, no operator answers), 2 for everything else, which is bad input (a flag, a
 //! scenario, a checkpoint, a port that does not exist, an output directory that holds a run).
 
 use biped_hw::HwError;
@@ -75,7 +75,10 @@ fn is_environment(e: &(dyn std::error::Error + 'static)) -> bool {
         return matches!(r, ReportError::Write { .. });
     }
     if let Some(r) = e.downcast_ref::<RobotError>() {
-        return matches!(r, RobotError::Link(_) | RobotError::Fault(_));
+        return matches!(
+            r,
+            RobotError::Link(_) | RobotError::Fault(_) | RobotError::Operator(_)
+        );
     }
     match e.downcast_ref::<HwError>() {
         // A port that does not exist is a wrong path; one that exists and fails is the machine's.

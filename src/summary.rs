@@ -250,8 +250,14 @@ pub struct EvalHwSummary {
     /// The serial link's counters.
     #[serde(flatten)]
     pub link: LinkCounts,
-    /// Whether a signal stopped the run (torque off after the walks finished).
+    /// Whether a signal stopped the run (the walks are those finished before it).
     pub interrupted: bool,
+    /// Why the run failed, in one line (the link hung up, the robot faulted, no operator
+    /// answered); `null` when it did not. The walks are those finished before.
+    pub failure: Option<String>,
+    /// Whether the robot acknowledged torque off at the end (when not, its watchdog switches
+    /// torque off 100 ms after the last command).
+    pub torque_off: bool,
 }
 
 /// `biped learn --sim`.
@@ -334,6 +340,12 @@ pub struct LearnHwSummary {
     pub link: LinkStats,
     /// Whether a signal stopped the run (torque off, checkpoint saved).
     pub interrupted: bool,
+    /// Why the run failed, in one line (the link hung up, the robot faulted, no operator
+    /// answered); `null` when it did not. The checkpoint holds what was learned until then.
+    pub failure: Option<String>,
+    /// Whether the robot acknowledged torque off at the end (when not, its watchdog switches
+    /// torque off 100 ms after the last command).
+    pub torque_off: bool,
 }
 
 /// `biped pretrain`: the three phases of section 4.1.
@@ -408,12 +420,18 @@ pub struct RobustnessSummary {
     pub seed: u64,
     /// Walks in each case.
     pub episodes_per_case: u64,
-    /// Cases in the grid.
+    /// Cases walked to the end (all of the grid's, unless a signal stopped it).
     pub cases: usize,
-    /// Cases in which every walk passed.
+    /// Cases in the whole grid.
+    pub cases_in_grid: usize,
+    /// Of `cases`, those in which every walk passed.
     pub cases_passed: usize,
-    /// Share of the cases in which every walk passed (`robustness.json` has each case).
+    /// The share of the finished cases' walks that passed (`robustness.json` has each case
+    /// and walk); 0 when no case finished.
     pub pass_fraction: f64,
+    /// Whether a signal stopped the grid (then `cases` < `cases_in_grid`, and the fraction is
+    /// of the finished cases only).
+    pub interrupted: bool,
 }
 
 /// `biped bench`: learning runs over seeds.

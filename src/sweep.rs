@@ -68,6 +68,12 @@ pub trait Plan: Serialize + DeserializeOwned + Sync {
     fn write_table(&self, out: &OutDir, runs: &[Self::Run]) -> Result<()>;
     /// With every run in the table: the summary, the one-line result, the exit code.
     fn finish(&self, out: &OutDir, runs: &[Self::Run]) -> Result<ExitCode>;
+    /// A signal stopped the (unsharded) sweep with `runs` finished, after their table was
+    /// written: what the command writes to say so (its summary, marked interrupted). Nothing
+    /// by default.
+    fn interrupted(&self, _out: &OutDir, _runs: &[Self::Run]) -> Result<()> {
+        Ok(())
+    }
 }
 
 /// The K-th (1-based) of N deterministic slices of a sweep.
@@ -413,14 +419,13 @@ pub fn run<P: Plan>(
         finished, failures, ..
     } = outcome;
     if finished.len() < selected.len() {
-        return Err(unfinished_error::<P>(
-            &keys,
-            &selected,
-            &finished,
-            failures,
-            options.shard,
-            &out,
-        ));
+        let runs: Vec<P::Run> = finished.values().cloned().collect();
+        let error =
+            unfinished_error::<P>(&keys, &selected, &finished, failures, options.shard, &out);
+        if options.shard.is_none() && crate::exit::code_for(&error) == crate::exit::INTERRUPTED {
+            plan.interrupted(&out, &runs)?;
+        }
+        return Err(error);
     }
     match options.shard {
         Some(s) => {

@@ -164,7 +164,15 @@ pub fn run(args: FiguresArgs, quiet: bool) -> Result<ExitCode> {
     }
     stages.timings.push((names[0], t.elapsed().as_secs_f64()));
     if need_learn {
-        learning_stages(&mut stages, &scenario, seed, need_eval, need_hw)?;
+        // However deep a signal stopped it, the message says what was saved, as every
+        // command's does.
+        learning_stages(&mut stages, &scenario, seed, need_eval, need_hw).map_err(|e| {
+            if crate::exit::code_for(&e) == crate::exit::INTERRUPTED {
+                interrupted(&out)
+            } else {
+                e
+            }
+        })?;
     }
     stages.pb.set_position(names.len() as u64);
     stages.pb.finish_and_clear();

@@ -98,9 +98,14 @@ fn refuse_hardware_flags(args: &LearnArgs) -> Result<()> {
         (args.no_pacing, "--no-pacing"),
     ] {
         if given {
+            // Only --max-hours has a simulated counterpart worth naming.
+            let hint = if flag == "--max-hours" {
+                " (the simulated limit is --max-sim-hours)"
+            } else {
+                ""
+            };
             bail!(
-                "{flag} is for learning on a robot (--hw PORT) and does nothing with --sim \
-                 (the simulated limit is --max-sim-hours)"
+                "{flag} is for learning on a robot (--hw PORT) and does nothing with --sim{hint}"
             );
         }
     }

@@ -21,13 +21,30 @@ use biped_control::{ControlError, Controller, Scenario, StepRecord};
 use biped_eval::summary::{average_walk_s, falls};
 use biped_eval::walk::robot_walk_figure;
 use biped_eval::{checkpoint_controller, checkpoint_schedule, first_average, walk_recorded};
-use biped_hw::{ConsoleOperator, LinkStats, Pacing, Restart, SerialOptions, SerialRobot};
+use biped_hw::{ConsoleOperator, LinkStats, Operator, Pacing, Restart, SerialOptions, SerialRobot};
 use std::path::Path;
 use std::process::ExitCode;
 use std::time::Instant;
 
 /// The serial baud rate when --baud is not given (PROTOCOL.md, section 1).
 const DEFAULT_BAUD: u32 = 115_200;
+
+/// The console operator (Enter on standard input once the robot stands), whose closed input
+/// also says what to do about it: a script without an operator needs `--auto-reset` and a
+/// robot that stands itself up, which only the emulator does.
+struct StdinOperator;
+
+impl Operator for StdinOperator {
+    fn stand_up(&mut self, port: &str) -> std::io::Result<()> {
+        ConsoleOperator.stand_up(port).map_err(|e| {
+            if e.kind() == std::io::ErrorKind::UnexpectedEof {
+                std::io::Error::new(e.kind(), format!("{e} (use --auto-reset with an emulator)"))
+            } else {
+                e
+            }
+        })
+    }
+}
 
 fn open(
     port: &Path,
@@ -46,7 +63,7 @@ fn open(
         restart: if auto_reset {
             Restart::StandUpRequest
         } else {
-            Restart::Operator(Box::new(ConsoleOperator))
+            Restart::Operator(Box::new(StdinOperator))
         },
         stop: Some(crate::signal::flag()),
         ..SerialOptions::default()
@@ -91,13 +108,8 @@ pub fn run(args: LearnArgs, quiet: bool) -> Result<ExitCode> {
         quiet,
     );
     // Torque off before anything else, whatever happened.
-    let stopped = robot.emergency_stop();
+    let ending = Ending::of(result.map_err(anyhow::Error::from), &mut robot);
     let stats = robot.stats();
-    let interrupted = crate::signal::stop_requested()
-        || matches!(
-            result,
-            Err(ControlError::Robot(biped_robot::RobotError::Interrupted(_)))
-        );
     let c = Checkpoint::new(
         Stage::LearnedHardware,
         &scenario,
@@ -109,25 +121,83 @@ pub fn run(args: LearnArgs, quiet: bool) -> Result<ExitCode> {
     out.json("checkpoint.json", &c)?;
     write_learning_figures(&out, &progress, n_avg, true)?;
     let wall_s = started.elapsed().as_secs_f64();
-    let summary = learn_summary(&port, seed, &progress, n_avg, wall_s, &stats, interrupted);
+    let summary = learn_summary(&port, seed, &progress, n_avg, wall_s, &stats, &ending);
     summary::write(&out, &summary)?;
-    if let Err(e) = result {
-        if !interrupted {
-            return Err(e.into());
-        }
-    }
-    stopped?;
-    if interrupted {
-        return Err(crate::exit::Interrupted {
-            outputs: format!(
-                "torque off; checkpoint saved after {} episodes; {}",
-                progress.episodes,
-                out.outputs_in()
-            ),
-        }
-        .into());
-    }
+    let saved = format!(
+        "checkpoint saved after {} episodes; {}",
+        progress.episodes,
+        out.outputs_in()
+    );
+    ending.into_result(&saved)?;
     Ok(learn_report(&progress, &out))
+}
+
+/// How a run on the robot ended, once torque was switched off: stopped by a signal, failed
+/// (the link hung up, the robot faulted, no operator answered, torque could not be switched
+/// off), or done; and whether the robot acknowledged torque off.
+struct Ending {
+    interrupted: bool,
+    failure: Option<anyhow::Error>,
+    /// The robot acknowledged the final torque off.
+    torque_off: bool,
+    /// What became of torque, said in the message: switched off, or why it could not be.
+    torque: String,
+}
+
+impl Ending {
+    /// Switch torque off on `robot` and judge `result`, the run's outcome.
+    fn of(result: Result<()>, robot: &mut SerialRobot) -> Ending {
+        let stopped = robot.emergency_stop();
+        let interrupted = crate::signal::stop_requested()
+            || matches!(&result, Err(e) if crate::exit::code_for(e) == crate::exit::INTERRUPTED);
+        let torque = match &stopped {
+            Ok(()) => "torque switched off".to_string(),
+            Err(e) => {
+                let watchdog_ms = robot.robot_info().map_or(100, |h| h.watchdog_ms);
+                format!(
+                    "torque could not be switched off ({e}); the robot's own watchdog switches \
+                     it off {watchdog_ms} ms after the last command it received"
+                )
+            }
+        };
+        let torque_off = stopped.is_ok();
+        let failure = match (result, stopped) {
+            (Err(e), _) if !interrupted => Some(e),
+            (Ok(()), Err(e)) if !interrupted => Some(e.into()),
+            _ => None,
+        };
+        Ending {
+            interrupted,
+            failure,
+            torque_off,
+            torque,
+        }
+    }
+
+    /// The failure, in one line, for the summary's `failure` field.
+    fn failure_text(&self) -> Option<String> {
+        self.failure.as_ref().map(crate::exit::message)
+    }
+
+    /// Ok when the run is done; else the error to return, whose message says what became of
+    /// torque and then `saved` (what was written, and where).
+    fn into_result(self, saved: &str) -> Result<()> {
+        if self.interrupted {
+            return Err(crate::exit::Interrupted {
+                outputs: format!("{}; {saved}", self.torque),
+            }
+            .into());
+        }
+        match self.failure {
+            None => Ok(()),
+            Some(e) => {
+                // The cause first, then torque and the outputs; the cause stays in the chain
+                // for the exit code (and `exit::message` does not say it twice).
+                let line = format!("{}; {}; {saved}", crate::exit::message(&e), self.torque);
+                Err(e.context(line))
+            }
+        }
+    }
 }
 
 /// The scenario the robot learns with: the checkpoint's, or `override_path`'s, with the
@@ -216,7 +286,7 @@ fn learn_summary(
     n_avg: usize,
     wall_s: f64,
     stats: &LinkStats,
-    interrupted: bool,
+    ending: &Ending,
 ) -> LearnHwSummary {
     LearnHwSummary {
         command: "learn",
@@ -233,13 +303,16 @@ fn learn_summary(
         wall_seconds: wall_s,
         counts: stats.into(),
         link: *stats,
-        interrupted,
+        interrupted: ending.interrupted,
+        failure: ending.failure_text(),
+        torque_off: ending.torque_off,
     }
 }
 
 /// `biped eval --hw PORT`: walks on the robot with learning off and sigma 0, `episodes` times;
 /// reports each walk and their average (the reality gap), and the sensor figures of the first.
 pub fn eval(args: EvalArgs, _quiet: bool) -> Result<ExitCode> {
+    refuse_simulation_flags(&args)?;
     let checkpoint = load_checkpoint(&args.checkpoint)?;
     let port = args.hw.clone().expect("--hw given");
     let scenario = eval_scenario(&checkpoint, args.common.scenario.as_deref())?;
@@ -266,30 +339,21 @@ pub fn eval(args: EvalArgs, _quiet: bool) -> Result<ExitCode> {
         &mut walks,
         &mut first_walk,
     );
-    let stopped = robot.emergency_stop();
+    // Torque off before anything else, whatever happened.
+    let ending = Ending::of(result, &mut robot);
     let stats = robot.stats();
-    let interrupted = crate::signal::stop_requested()
-        || matches!(&result, Err(e) if crate::exit::code_for(e) == crate::exit::INTERRUPTED);
-    if let Err(e) = result {
-        if !interrupted {
-            return Err(e);
-        }
+    // The first walk's figure, if the first walk finished (a run that failed in it has none).
+    if ending.failure.is_none() || !first_walk.is_empty() {
+        let (table, spec) = robot_walk_figure(&first_walk)?;
+        out.figure("walk", &table, &spec)?;
     }
-    stopped?;
-    let (table, spec) = robot_walk_figure(&first_walk)?;
-    out.figure("walk", &table, &spec)?;
-    let summary = eval_summary(&args, &port, seed, &walks, &stats, interrupted);
+    let summary = eval_summary(&args, &port, seed, &walks, &stats, &ending);
     summary::write(&out, &summary)?;
-    if interrupted {
-        return Err(crate::exit::Interrupted {
-            outputs: format!(
-                "torque off after {} finished walks; {}",
-                walks.len(),
-                out.outputs_in()
-            ),
-        }
-        .into());
-    }
+    ending.into_result(&format!(
+        "{} walks finished; {}",
+        walks.len(),
+        out.outputs_in()
+    ))?;
     eprintln!(
         "{} walks on {}: average {:.1} s, {} fell; {}",
         walks.len(),
@@ -303,6 +367,31 @@ pub fn eval(args: EvalArgs, _quiet: bool) -> Result<ExitCode> {
     } else {
         ExitCode::SUCCESS
     })
+}
+
+/// The flags of `eval` that only change the simulator (its world, the ankles' calibration,
+/// the pictures drawn of its ground truth) are refused with `--hw`, not ignored: a robot
+/// walks on the floor it stands on.
+fn refuse_simulation_flags(args: &EvalArgs) -> Result<()> {
+    let w = &args.world;
+    for (given, flag) in [
+        (!w.pushes.is_empty(), "--push"),
+        (w.slope_deg.is_some(), "--slope-deg"),
+        (w.ground_roughness_m.is_some(), "--ground-roughness-m"),
+        (
+            w.ankle_encoder_zero_rad.is_some(),
+            "--ankle-encoder-zero-rad",
+        ),
+        (args.no_pictures, "--no-pictures"),
+    ] {
+        if given {
+            bail!(
+                "{flag} changes only the simulated walk and does nothing with --hw PORT (a robot \
+                 walks in the world it is in, and eval --hw draws no pictures)"
+            );
+        }
+    }
+    Ok(())
 }
 
 /// `episodes` frozen walks on the robot, into `walks`; the controller's records of the first,
@@ -334,7 +423,7 @@ fn eval_summary(
     seed: u64,
     walks: &[EpisodeSummary],
     stats: &LinkStats,
-    interrupted: bool,
+    ending: &Ending,
 ) -> EvalHwSummary {
     EvalHwSummary {
         command: "eval",
@@ -346,6 +435,8 @@ fn eval_summary(
         duration_s: args.duration,
         dead_time_s: walks.iter().map(|w| w.dead_time_s).sum::<f64>(),
         link: stats.into(),
-        interrupted,
+        interrupted: ending.interrupted,
+        failure: ending.failure_text(),
+        torque_off: ending.torque_off,
     }
 }

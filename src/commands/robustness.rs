@@ -83,33 +83,13 @@ impl Plan for RobustnessPlan {
             csv.push('\n');
         }
         out.write("robustness.csv", csv.as_bytes())?;
-        out.json(
-            "robustness.json",
-            &json!({
-                "checkpoint": self.checkpoint_file,
-                "episodes_per_case": self.episodes,
-                "pass_fraction": robustness::pass_fraction(runs),
-                "cases_passed": runs.iter().filter(|r| r.all_passed()).count(),
-                "cases": runs,
-            }),
-        )
+        self.write_json(out, runs, false)
     }
 
     fn finish(&self, out: &OutDir, runs: &[CaseResult]) -> Result<ExitCode> {
-        let fraction = robustness::pass_fraction(runs);
-        let passed = runs.iter().filter(|r| r.all_passed()).count();
-        summary::write(
-            out,
-            &RobustnessSummary {
-                command: "robustness",
-                checkpoint: self.checkpoint_file.clone(),
-                seed: self.seed,
-                episodes_per_case: self.episodes,
-                cases: runs.len(),
-                cases_passed: passed,
-                pass_fraction: fraction,
-            },
-        )?;
+        let summary = self.summary(runs, false);
+        summary::write(out, &summary)?;
+        let (fraction, passed) = (summary.pass_fraction, summary.cases_passed);
         eprintln!(
             "pass fraction {fraction:.3}: {passed} of {} cases walked every walk; {}",
             runs.len(),
@@ -120,6 +100,47 @@ impl Plan for RobustnessPlan {
         } else {
             ExitCode::from(crate::exit::MISSED)
         })
+    }
+
+    /// An interrupted grid says so, and scores only the cases that finished.
+    fn interrupted(&self, out: &OutDir, runs: &[CaseResult]) -> Result<()> {
+        self.write_json(out, runs, true)?;
+        summary::write(out, &self.summary(runs, true))
+    }
+}
+
+impl RobustnessPlan {
+    /// `robustness.json`: the pass fraction of the cases in `runs` (those finished), and every
+    /// one of them with its walks; `interrupted` when a signal stopped the grid.
+    fn write_json(&self, out: &OutDir, runs: &[CaseResult], interrupted: bool) -> Result<()> {
+        out.json(
+            "robustness.json",
+            &json!({
+                "checkpoint": self.checkpoint_file,
+                "episodes_per_case": self.episodes,
+                "pass_fraction": robustness::pass_fraction(runs),
+                "cases_passed": runs.iter().filter(|r| r.all_passed()).count(),
+                "cases_finished": runs.len(),
+                "cases_in_grid": CASES.len(),
+                "interrupted": interrupted,
+                "cases": runs,
+            }),
+        )
+    }
+
+    /// `summary.json` of the cases in `runs` (those finished).
+    fn summary(&self, runs: &[CaseResult], interrupted: bool) -> RobustnessSummary {
+        RobustnessSummary {
+            command: "robustness",
+            checkpoint: self.checkpoint_file.clone(),
+            seed: self.seed,
+            episodes_per_case: self.episodes,
+            cases: runs.len(),
+            cases_in_grid: CASES.len(),
+            cases_passed: runs.iter().filter(|r| r.all_passed()).count(),
+            pass_fraction: robustness::pass_fraction(runs),
+            interrupted,
+        }
     }
 }
 

@@ -588,6 +588,34 @@ impl Emulator {
         })
     }
 
+    /// Serve host after host on `pty` until `stop` is set: each host is served by a fresh
+    /// emulator from `boot` (the robot as it boots, so a host's run does not depend on the
+    /// hosts before it), and `on_hang_up` hears each host's end with that emulator's report.
+    /// Returns the last report, which ended `Stopped`.
+    #[cfg(unix)]
+    pub fn serve(
+        pty: &mut crate::pty::Pty,
+        stop: &AtomicBool,
+        boot: &mut dyn FnMut() -> Result<Emulator, HwError>,
+        on_hang_up: &mut dyn FnMut(&EmulatorReport),
+    ) -> Result<EmulatorReport, HwError> {
+        loop {
+            let mut emulator = boot()?;
+            let report = emulator.run(pty, stop)?;
+            if report.ended == Ended::Stopped {
+                return Ok(report);
+            }
+            on_hang_up(&report);
+            if !pty.wait_for_host(stop)? {
+                return Ok(EmulatorReport {
+                    ended: Ended::Stopped,
+                    stats: EmulatorStats::default(),
+                    torque_on: false,
+                });
+            }
+        }
+    }
+
     /// Draw the fate of one byte on the line.
     fn byte_fault(&mut self) -> Option<ByteFault> {
         let p = self.options.fault_rate;

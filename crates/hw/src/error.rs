@@ -1,7 +1,8 @@
 //! Errors of the hardware link and the emulator. Each names the port (device path) and what
 //! was going on, so that a message on the operator's terminal says where to look.
 //! They convert into `biped_robot::RobotError` for the `Robot` trait: a robot-reported fault
-//! becomes `Fault`, a stop request or an operator abort `Interrupted`, the rest `Link`.
+//! becomes `Fault`, a stop request `Interrupted`, an operator who cannot restart the robot
+//! `Operator`, the rest `Link`.
 
 use crate::message::ProtocolError;
 use biped_robot::{RobotError, ScenarioError};
@@ -180,9 +181,8 @@ impl From<HwError> for RobotError {
     fn from(e: HwError) -> Self {
         match e {
             HwError::RobotFault { .. } => RobotError::Fault(e.to_string()),
-            HwError::Stopped { .. } | HwError::Operator { .. } => {
-                RobotError::Interrupted(e.to_string())
-            }
+            HwError::Stopped { .. } => RobotError::Interrupted(e.to_string()),
+            HwError::Operator { .. } => RobotError::Operator(e.to_string()),
             other => RobotError::Link(other.to_string()),
         }
     }

@@ -6,13 +6,19 @@
 //! no newline translation: the protocol is binary). We keep our own copy of the slave open
 //! until the host's first byte arrives, because until some process holds the slave a read on
 //! the master reports a hang-up; after that we close it, so that the host closing its end is
-//! seen as the hang-up that ends the emulator's run.
+//! seen as the hang-up that ends the emulator's run. To serve another host after that
+//! ([`Pty::wait_for_host`]), the master is watched until some process opens the slave again:
+//! the kernel reports the hang-up on the master until then, and clears it when the slave
+//! is opened. (Holding the slave open again ourselves would also work, but a host that was
+//! killed can leave the slave in exclusive mode, `TIOCEXCL`, which only the next host's
+//! serial library clears for itself.)
 
 use crate::error::HwError;
 use crate::port::{Port, Received};
-use serialport::{SerialPort, TTYPort};
+use serialport::{ClearBuffer, SerialPort, TTYPort};
 use std::io;
 use std::os::unix::io::AsRawFd;
+use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::Duration;
 
 /// The master end of a pseudo-terminal, and the path of its slave end.
@@ -51,7 +57,37 @@ impl Pty {
     pub fn host_seen(&self) -> bool {
         self.keepalive.is_none()
     }
+
+    /// After a host hung up: discard what it left unread, then wait until a process opens the
+    /// slave again (the next host), or `stop` is set. Whether a host came.
+    pub fn wait_for_host(&mut self, stop: &AtomicBool) -> Result<bool, HwError> {
+        let pty_err = |what: &str, source: io::Error| HwError::Pty {
+            what: what.into(),
+            source,
+        };
+        // Best effort: with no slave open there may be nothing the kernel lets us flush.
+        let _ = self.master.clear(ClearBuffer::All);
+        let fd = self.master.as_raw_fd();
+        loop {
+            if stop.load(Ordering::SeqCst) {
+                return Ok(false);
+            }
+            match poll_fd(fd, libc::POLLIN, HOST_POLL)
+                .map_err(|e| pty_err("wait for the next host", e))?
+            {
+                // No slave open: the master reports a hang-up at once, every time.
+                Some(r) if r & (libc::POLLHUP | libc::POLLERR) != 0 => {
+                    std::thread::sleep(HOST_POLL)
+                }
+                // Bytes, or quiet with the slave open: a host is there.
+                _ => return Ok(true),
+            }
+        }
+    }
 }
+
+/// How often [`Pty::wait_for_host`] looks for the next host (and at the stop flag).
+const HOST_POLL: Duration = Duration::from_millis(20);
 
 /// `poll(2)` one descriptor for `events`, waiting at most `timeout` (rounded up to a
 /// millisecond, so that a short wait does not become a busy loop).

@@ -63,12 +63,12 @@ pub struct ConsoleOperator;
 
 impl Operator for ConsoleOperator {
     fn stand_up(&mut self, port: &str) -> io::Result<()> {
-        eprintln!("robot on {port}: torque is off. Stand the robot up, hands on the handle, then press Enter (Ctrl-D aborts).");
+        eprintln!("robot on {port}: torque is off. Stand the robot up, hands on the handle, then press Enter (Ctrl-D ends the run).");
         let mut line = String::new();
         if io::stdin().read_line(&mut line)? == 0 {
             return Err(io::Error::new(
                 io::ErrorKind::UnexpectedEof,
-                "standard input closed before Enter was pressed",
+                "standard input closed: no operator to stand the robot up",
             ));
         }
         Ok(())

@@ -331,3 +331,65 @@ fn the_emulator_going_away_is_an_error_naming_the_port() {
         "{e}"
     );
 }
+
+/// `Emulator::serve` (`biped emulate --serve`): one host hangs up, the next opens the same
+/// port and is served from a fresh boot, and the stop flag ends the serving.
+#[test]
+fn a_serving_emulator_serves_host_after_host_on_one_port() {
+    let (robot_params, sim) = paper();
+    let mut pty = biped_hw::open_pty().expect("pty");
+    let path = pty.slave_path().to_string();
+    let stop = Arc::new(AtomicBool::new(false));
+    let flag = stop.clone();
+    let boots = Arc::new(AtomicUsize::new(0));
+    let counted = boots.clone();
+    let hang_ups = Arc::new(AtomicUsize::new(0));
+    let heard = hang_ups.clone();
+    let server = std::thread::spawn(move || {
+        let mut boot = || {
+            counted.fetch_add(1, Ordering::SeqCst);
+            biped_hw::Emulator::with_options(robot_params.clone(), sim.clone(), 3, tolerant())
+        };
+        let mut on_hang_up = |_: &biped_hw::EmulatorReport| {
+            heard.fetch_add(1, Ordering::SeqCst);
+        };
+        biped_hw::Emulator::serve(&mut pty, &flag, &mut boot, &mut on_hang_up)
+    });
+    let (robot_params, _) = paper();
+    let mut first_readings = Vec::new();
+    for host in 0..3 {
+        let mut robot = SerialRobot::open(&path, robot_params.clone(), emulator_options())
+            .unwrap_or_else(|e| panic!("host {host} connects: {e}"));
+        let reset = robot.reset(Some(5)).expect("reset");
+        let targets = hold(&robot, &reset.readings);
+        let mut last = reset.readings;
+        for _ in 0..20 {
+            last = robot.step(&targets).expect("step");
+        }
+        first_readings.push(last.encoder_counts);
+        drop(robot);
+        // The next host opens only once this one's hang-up has been heard, so that it is a
+        // host after this one, not beside it.
+        let deadline = Instant::now() + Duration::from_secs(10);
+        while hang_ups.load(Ordering::SeqCst) < host + 1 {
+            assert!(
+                Instant::now() < deadline,
+                "host {host}'s hang-up was not heard"
+            );
+            std::thread::sleep(Duration::from_millis(5));
+        }
+    }
+    stop.store(true, Ordering::SeqCst);
+    let report = server.join().expect("server thread").expect("serve");
+    assert_eq!(report.ended, Ended::Stopped);
+    assert_eq!(
+        boots.load(Ordering::SeqCst),
+        3,
+        "a fresh robot for every host"
+    );
+    // Each host met the robot as it boots: the same seed, the same walk.
+    assert!(
+        first_readings.windows(2).all(|w| w[0] == w[1]),
+        "{first_readings:?}"
+    );
+}

@@ -95,9 +95,13 @@ pub enum RobotError {
     /// The robot reported a fault or an emergency stop.
     #[error("robot fault: {0}")]
     Fault(String),
-    /// The operator or a signal stopped the run.
+    /// A signal stopped the run.
     #[error("interrupted: {0}")]
     Interrupted(String),
+    /// The operator could not stand the robot up after a fall (no one is there: standard
+    /// input closed), so the run cannot go on.
+    #[error("{0}")]
+    Operator(String),
 }
 
 /// A robot that the learner can drive: the simulator, or the hardware over a serial link.
