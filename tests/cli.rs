@@ -3,6 +3,7 @@
 
 mod util;
 
+use std::time::Duration;
 use util::*;
 
 #[test]
@@ -78,6 +79,7 @@ fn sim_writes_its_outputs_and_is_deterministic() {
         assert!(s[key].as_f64().is_some(), "summary has {key}");
     }
     assert_eq!(json(&dir.join("a/scenario.json"))["seed"], 5);
+    assert_manifest_lists_every_file(&dir.join("a"));
 }
 
 #[test]
@@ -177,6 +179,7 @@ fn figures_25_26_27_and_11() {
         let bytes = std::fs::read(dir.join("f").join(f)).unwrap();
         assert_eq!(&bytes[..8], b"\x89PNG\r\n\x1a\n", "{f} is a PNG");
     }
+    assert_manifest_lists_every_file(&dir.join("f"));
     let o = run(&dir, &["figures", "--only", "12", "--out", "g"]);
     assert_eq!(o.status.code(), Some(2));
 }
@@ -205,6 +208,7 @@ fn pretrain_learn_resume_eval() {
     ] {
         assert!(dir.join("p").join(f).exists(), "pretrain wrote {f}");
     }
+    assert_manifest_lists_every_file(&dir.join("p"));
     // A short learning run from the pre-trained checkpoint, then a resume.
     let o = run(
         &dir,
@@ -303,6 +307,8 @@ fn pretrain_learn_resume_eval() {
     ] {
         assert!(dir.join("e").join(f).exists(), "eval wrote {f}");
     }
+    assert_manifest_lists_every_file(&dir.join("e"));
+    assert_manifest_lists_every_file(&dir.join("l"));
     // A damaged checkpoint is refused with its name, and nothing is written.
     let text = std::fs::read_to_string(dir.join("r/checkpoint.json")).unwrap();
     std::fs::write(dir.join("cut.json"), &text[..text.len() / 3]).unwrap();
@@ -367,4 +373,555 @@ fn emulate_and_walk_over_a_pseudo_terminal() {
     );
     assert_eq!(o.status.code(), Some(2));
     assert!(stderr(&o).contains("/dev/does-not-exist"), "{}", stderr(&o));
+}
+
+/// `--force` removes only the files its run's manifest lists: files put beside a run stay.
+#[test]
+fn force_replaces_only_the_files_the_run_wrote() {
+    let dir = scratch("force-own");
+    let sim = ["sim", "--duration", "0.5", "--out", "proj"];
+    let o = run(&dir, &sim);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let mine = ["README.md", "data.csv", "config.json", "logo.png"];
+    for f in mine {
+        std::fs::write(dir.join("proj").join(f), f).unwrap();
+    }
+    // Without --force the earlier run is refused; with it, only the run's own files go.
+    let o = run(&dir, &sim);
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert!(stderr(&o).contains("--force"), "{}", stderr(&o));
+    let o = run(&dir, &[&sim[..], &["--force"]].concat());
+    assert!(o.status.success(), "{}", stderr(&o));
+    for f in mine {
+        let kept = std::fs::read_to_string(dir.join("proj").join(f));
+        assert_eq!(
+            kept.ok().as_deref(),
+            Some(f),
+            "{f} was not the run's to remove"
+        );
+    }
+    let listed = manifest(&dir.join("proj"));
+    for f in ["scenario.json", "summary.json", "trajectory.csv"] {
+        assert!(listed.contains(&f.to_string()), "{f} in {listed:?}");
+    }
+    assert!(mine.iter().all(|f| !listed.contains(&f.to_string())));
+}
+
+/// A directory that holds files but no run manifest is no run's: refused, --force or not,
+/// and left exactly as it was; an empty directory is fine.
+#[test]
+fn a_directory_of_files_no_run_wrote_is_refused_even_with_force() {
+    let dir = scratch("force-foreign");
+    let foreign = dir.join("foreign");
+    std::fs::create_dir_all(&foreign).unwrap();
+    std::fs::write(foreign.join("README.md"), "mine").unwrap();
+    std::fs::write(foreign.join("data.csv"), "1,2").unwrap();
+    for force in [false, true] {
+        let mut args = vec!["sim", "--duration", "0.5", "--out", "foreign"];
+        if force {
+            args.push("--force");
+        }
+        let o = run(&dir, &args);
+        assert_eq!(o.status.code(), Some(2), "{args:?}: {}", stderr(&o));
+        assert!(
+            stderr(&o).contains("no biped run wrote") && stderr(&o).contains("README.md"),
+            "{}",
+            stderr(&o)
+        );
+        assert_eq!(files(&foreign), ["README.md", "data.csv"], "left as it was");
+    }
+    std::fs::create_dir_all(dir.join("empty")).unwrap();
+    let o = run(&dir, &["sim", "--duration", "0.5", "--out", "empty"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+}
+
+/// `--force` never removes a file the command reads, even one an earlier run in that
+/// directory wrote: `eval` and `robustness` of the checkpoint in their own `--out`, `sim` of a
+/// scenario kept there.
+#[test]
+fn force_never_removes_an_input_of_the_command() {
+    let dir = scratch("force-inputs");
+    let pretrained = quick_checkpoint();
+    let before = std::fs::read(&pretrained).unwrap();
+    for (out, command) in [
+        ("cpy", vec!["eval", "--duration", "1", "--no-pictures"]),
+        ("cpy2", vec!["robustness", "--episodes", "1", "--jobs", "2"]),
+    ] {
+        copy_dir(pretrained.parent().unwrap(), &dir.join(out));
+        let checkpoint = format!("{out}/checkpoint.json");
+        let mut args = command.clone();
+        args.extend(["--checkpoint", &checkpoint, "--out", out, "--force"]);
+        let o = run(&dir, &args);
+        assert_finished(&o);
+        assert_eq!(
+            std::fs::read(dir.join(&checkpoint)).ok(),
+            Some(before.clone()),
+            "{command:?} kept its checkpoint"
+        );
+        assert!(dir.join(out).join("summary.json").exists());
+    }
+    // A learning run resumed in its own directory saves its checkpoint over the one it read.
+    let o = run(
+        &dir,
+        &[
+            "learn",
+            "--sim",
+            "--from",
+            "cpy/checkpoint.json",
+            "--max-sim-hours",
+            "0.001",
+            "--out",
+            "cpy",
+            "--force",
+        ],
+    );
+    assert_finished(&o);
+    assert_eq!(
+        json(&dir.join("cpy/checkpoint.json"))["stage"],
+        "learned_sim"
+    );
+    // A scenario kept beside a run.
+    let o = run(&dir, &["sim", "--duration", "0.5", "--out", "sd"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    std::fs::copy(
+        edited_scenario(&dir, "s.json", |_| {}),
+        dir.join("sd/my-scenario.json"),
+    )
+    .unwrap();
+    let o = run(
+        &dir,
+        &[
+            "sim",
+            "--duration",
+            "0.5",
+            "--scenario",
+            "sd/my-scenario.json",
+            "--out",
+            "sd",
+            "--force",
+        ],
+    );
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(dir.join("sd/my-scenario.json").exists());
+}
+
+/// One run at a time in a directory: a second run into it is refused with exit 2 naming the
+/// process that holds it; once that run has ended, its lock is taken over.
+#[test]
+fn a_second_run_into_a_busy_directory_is_refused_naming_the_holder() {
+    let dir = scratch("lock");
+    let mut first = spawn(&dir, &["sim", "--duration", "100000", "--out", "busy"]);
+    wait_for_lock(&mut first, &dir.join("busy"));
+    for force in [false, true] {
+        let mut args = vec!["sim", "--duration", "0.5", "--out", "busy"];
+        if force {
+            args.push("--force");
+        }
+        let o = run(&dir, &args);
+        assert_eq!(o.status.code(), Some(2), "{args:?}: {}", stderr(&o));
+        let holder = format!("PID {}", first.id());
+        assert!(stderr(&o).contains(&holder), "{}", stderr(&o));
+    }
+    signal(&first, "INT");
+    let (code, err) = finish_within(&mut first, Duration::from_secs(20), "the first sim");
+    assert_eq!(code, Some(130), "{err}");
+    let s = json(&dir.join("busy/summary.json"));
+    assert_eq!(
+        s["interrupted"], true,
+        "the first run's outputs are its own"
+    );
+    // Its lock file stays, naming a process that has ended: the next run takes it over.
+    let o = run(
+        &dir,
+        &["sim", "--duration", "0.5", "--out", "busy", "--force"],
+    );
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert_eq!(json(&dir.join("busy/summary.json"))["interrupted"], false);
+}
+
+/// Scenarios and checkpoints are read only if they are regular files within their size
+/// limits: a FIFO, a device or a directory is refused at once (exit 2), never read or waited
+/// on.
+#[test]
+fn inputs_that_are_not_regular_files_or_too_large_are_refused_at_once() {
+    let dir = scratch("inputs");
+    let made = std::process::Command::new("mkfifo")
+        .arg(dir.join("fifo"))
+        .status()
+        .unwrap();
+    assert!(made.success(), "mkfifo");
+    std::fs::create_dir_all(dir.join("a-dir")).unwrap();
+    let big = |name: &str, bytes: u64| {
+        let f = std::fs::File::create(dir.join(name)).unwrap();
+        f.set_len(bytes).unwrap();
+        name.to_string()
+    };
+    let big_scenario = big("big-scenario.json", 5 << 20);
+    let big_checkpoint = big("big-checkpoint.json", 65 << 20);
+    let cases: Vec<(Vec<&str>, &str)> = vec![
+        (vec!["sim", "--scenario", "fifo"], "FIFO"),
+        (
+            vec!["sim", "--scenario", "/dev/urandom"],
+            "character device",
+        ),
+        (vec!["sim", "--scenario", "a-dir"], "directory"),
+        (vec!["sim", "--scenario", &big_scenario], "4 MiB"),
+        (vec!["eval", "--checkpoint", "fifo"], "FIFO"),
+        (
+            vec!["eval", "--checkpoint", "/dev/zero"],
+            "character device",
+        ),
+        (vec!["eval", "--checkpoint", &big_checkpoint], "64 MiB"),
+        (vec!["robustness", "--checkpoint", "fifo"], "FIFO"),
+        (vec!["learn", "--sim", "--from", "fifo"], "FIFO"),
+    ];
+    for (args, says) in cases {
+        let mut all = args.clone();
+        all.extend(["--out", "o"]);
+        let mut child = spawn(&dir, &all);
+        let (code, err) = finish_within(&mut child, Duration::from_secs(10), &format!("{all:?}"));
+        assert_eq!(code, Some(2), "{all:?}: {err}");
+        assert!(err.contains(says), "{all:?}: names {says}: {err}");
+        assert!(files(&dir.join("o")).is_empty(), "{all:?}: nothing written");
+    }
+}
+
+/// `eval --hw` walks a robot in the world it is in: the flags that change the simulated world
+/// (or draw its pictures) are refused before any port is opened.
+#[test]
+fn eval_on_a_robot_refuses_the_simulated_world_flags() {
+    let dir = scratch("hw-flags");
+    for flag in [
+        vec!["--push", "2:5"],
+        vec!["--slope-deg", "5"],
+        vec!["--ground-roughness-m", "0.01"],
+        vec!["--ankle-encoder-zero-rad", "0.01"],
+        vec!["--no-pictures"],
+    ] {
+        let mut args = vec![
+            "eval",
+            "--checkpoint",
+            "c.json",
+            "--hw",
+            "/dev/does-not-exist",
+            "--out",
+            "o",
+        ];
+        args.extend(flag.iter().copied());
+        let o = run(&dir, &args);
+        assert_eq!(o.status.code(), Some(2), "{flag:?}: {}", stderr(&o));
+        let err = stderr(&o);
+        assert!(
+            err.contains(flag[0]) && err.contains("--hw"),
+            "{flag:?}: {err}"
+        );
+        assert!(
+            !err.contains("does-not-exist"),
+            "refused before the port: {err}"
+        );
+    }
+}
+
+/// A checkpoint's values are range-checked as a scenario's are, naming the file and the field.
+#[test]
+fn checkpoint_values_out_of_range_are_refused_naming_file_and_field() {
+    let dir = scratch("checkpoint-ranges");
+    let good: serde_json::Value = json(&quick_checkpoint());
+    let cases: Vec<(&str, fn(&mut serde_json::Value), &str)> = vec![
+        (
+            "walking.json",
+            |v| v["progress"]["walking_s"] = (-1e9).into(),
+            "progress.walking_s",
+        ),
+        (
+            "alpha.json",
+            |v| v["controller"]["episode_search"]["alpha"] = (-5.0).into(),
+            "controller.episode_search.alpha",
+        ),
+        (
+            "weight.json",
+            |v| v["controller"]["cpg"]["weights"][0] = 1e308.into(),
+            "controller.cpg.weights[0]",
+        ),
+        (
+            "critic.json",
+            |v| {
+                v["controller"]["guardians"]["posture"]["critic"]["cmac"]["weights"][3] =
+                    (-1e300).into()
+            },
+            "controller.guardians.posture.critic.cmac.weights[3]",
+        ),
+        (
+            "version.json",
+            |v| v["format_version"] = "2".into(),
+            "format version \"2\"",
+        ),
+    ];
+    for (file, edit, field) in cases {
+        let mut v = good.clone();
+        edit(&mut v);
+        std::fs::write(dir.join(file), v.to_string()).unwrap();
+        for command in [
+            vec!["learn", "--sim", "--max-sim-hours", "0.001", "--from", file],
+            vec!["eval", "--checkpoint", file],
+        ] {
+            let mut args = command.clone();
+            args.extend(["--out", "o"]);
+            let o = run(&dir, &args);
+            assert_eq!(o.status.code(), Some(2), "{args:?}: {}", stderr(&o));
+            let err = stderr(&o);
+            assert!(err.contains(file) && err.contains(field), "{args:?}: {err}");
+            assert!(!err.contains("version 0"), "{err}");
+            assert!(
+                files(&dir.join("o")).is_empty(),
+                "{args:?}: nothing written"
+            );
+        }
+    }
+    // A scenario whose CPG is sized otherwise than the checkpoint's: both files named.
+    let resized = edited_scenario(&dir, "resized.json", |v| {
+        v["cpg"]["size"]["resolutions"] = serde_json::json!([12, 10, 10])
+    });
+    let checkpoint = quick_checkpoint();
+    let o = run(
+        &dir,
+        &[
+            "learn",
+            "--sim",
+            "--from",
+            checkpoint.to_str().unwrap(),
+            "--scenario",
+            resized.to_str().unwrap(),
+            "--out",
+            "o",
+        ],
+    );
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    let err = stderr(&o);
+    assert!(
+        err.contains("resized.json")
+            && err.contains(checkpoint.to_str().unwrap())
+            && err.contains("CPG CMAC is configured differently"),
+        "{err}"
+    );
+}
+
+/// The hint about `--max-sim-hours` goes with `--max-hours` alone.
+#[test]
+fn a_hardware_flag_given_to_learn_sim_gets_only_its_own_hint() {
+    let dir = scratch("hints");
+    for (flag, hint) in [
+        (vec!["--max-hours", "1"], true),
+        (vec!["--auto-reset"], false),
+        (vec!["--baud", "9600"], false),
+        (vec!["--no-pacing"], false),
+    ] {
+        let mut args = vec!["learn", "--sim", "--out", "o"];
+        args.extend(flag.iter().copied());
+        let o = run(&dir, &args);
+        assert_eq!(o.status.code(), Some(2), "{flag:?}");
+        assert_eq!(
+            stderr(&o).contains("--max-sim-hours"),
+            hint,
+            "{flag:?}: {}",
+            stderr(&o)
+        );
+    }
+}
+
+/// An interrupted robustness grid says so: `interrupted` in its summary and its table, and a
+/// pass fraction of the finished cases only.
+#[test]
+fn an_interrupted_robustness_grid_says_so_and_scores_only_finished_cases() {
+    let dir = scratch("robustness-interrupted");
+    let checkpoint = quick_checkpoint();
+    let args = [
+        "robustness",
+        "--checkpoint",
+        checkpoint.to_str().unwrap(),
+        "--episodes",
+        "100",
+        "--jobs",
+        "1",
+        "--out",
+        "r",
+    ];
+    let err = interrupt(&dir, &args, Duration::from_millis(1500), "TERM");
+    assert!(err.contains("interrupted by a signal"), "{err}");
+    let s = json(&dir.join("r/summary.json"));
+    assert_eq!(s["interrupted"], true, "{s}");
+    assert_eq!(s["cases_in_grid"], 17);
+    let finished = s["cases"].as_u64().unwrap();
+    assert!(finished < 17, "{s}");
+    let table = json(&dir.join("r/robustness.json"));
+    assert_eq!(table["interrupted"], true);
+    assert_eq!(table["cases_finished"].as_u64(), Some(finished));
+    assert_eq!(table["cases"].as_array().unwrap().len() as u64, finished);
+    assert_eq!(table["pass_fraction"], s["pass_fraction"]);
+}
+
+/// `figures` stopped by a signal says so as every command does.
+#[test]
+fn an_interrupted_figures_run_says_what_it_kept() {
+    let dir = scratch("figures-interrupted");
+    let long = edited_scenario(&dir, "long.json", |v| {
+        v["pretrain"]["posture_sim_s"] = 36_000.0.into();
+    });
+    let err = interrupt(
+        &dir,
+        &[
+            "figures",
+            "--only",
+            "13",
+            "--scenario",
+            long.to_str().unwrap(),
+            "--out",
+            "f",
+        ],
+        Duration::from_millis(1500),
+        "INT",
+    );
+    assert!(
+        err.contains("interrupted by a signal; the figures of the finished stages"),
+        "{err}"
+    );
+    assert!(!err.contains("stop requested"), "{err}");
+}
+
+/// `biped emulate --serve` serves host after host on one port, each meeting the robot as it
+/// boots: two evaluations and a learning run one after another, as the README runs them.
+#[test]
+fn a_serving_emulator_serves_the_readme_sequence() {
+    let dir = scratch("serve");
+    let checkpoint = quick_checkpoint();
+    let checkpoint = checkpoint.to_str().unwrap();
+    let (mut emulator, port) = spawn_emulator(&dir, &["--serve", "--seed", "2"]);
+    for out in ["e1", "e2"] {
+        let o = run(
+            &dir,
+            &[
+                "eval",
+                "--checkpoint",
+                checkpoint,
+                "--hw",
+                &port,
+                "--no-pacing",
+                "--auto-reset",
+                "--duration",
+                "2",
+                "--out",
+                out,
+            ],
+        );
+        assert_finished(&o);
+    }
+    assert_eq!(
+        json(&dir.join("e1/summary.json"))["walks_s"],
+        json(&dir.join("e2/summary.json"))["walks_s"],
+        "the second host met the robot as the first did"
+    );
+    let o = run(
+        &dir,
+        &[
+            "learn",
+            "--hw",
+            &port,
+            "--from",
+            checkpoint,
+            "--auto-reset",
+            "--no-pacing",
+            "--max-hours",
+            "0.001",
+            "--out",
+            "l",
+        ],
+    );
+    assert_finished(&o);
+    assert!(
+        emulator.try_wait().unwrap().is_none(),
+        "still serving after three hosts"
+    );
+    signal(&emulator, "TERM");
+    assert_eq!(
+        exit_within(&mut emulator, Duration::from_secs(10), "emulate --serve"),
+        Some(130)
+    );
+}
+
+/// The robot's link hanging up in the middle of a run: exit 3, a message saying what became of
+/// torque, and a summary with the failure (and `learn --hw`'s checkpoint).
+#[test]
+fn a_robot_that_hangs_up_mid_run_ends_it_with_its_summary_and_the_torque_said() {
+    let dir = scratch("hang-up");
+    let checkpoint = quick_checkpoint();
+    let checkpoint = checkpoint.to_str().unwrap();
+    for (out, command) in [
+        (
+            "e",
+            vec!["eval", "--checkpoint", checkpoint, "--episodes", "10000"],
+        ),
+        (
+            "l",
+            vec!["learn", "--from", checkpoint, "--max-hours", "1000"],
+        ),
+    ] {
+        let (mut emulator, port) = spawn_emulator(&dir, &[]);
+        let mut args = command.clone();
+        args.extend(["--hw", &port, "--no-pacing", "--auto-reset", "--out", out]);
+        let mut host = spawn(&dir, &args);
+        // scenario.json is written once the robot has answered the handshake.
+        wait_for_file(&mut host, &dir.join(out).join("scenario.json"));
+        std::thread::sleep(Duration::from_millis(300));
+        emulator.kill().unwrap();
+        emulator.wait().unwrap();
+        let (code, err) = finish_within(&mut host, Duration::from_secs(20), out);
+        assert_eq!(code, Some(3), "{command:?}: {err}");
+        assert!(err.contains("hung up") && err.contains("torque"), "{err}");
+        let s = json(&dir.join(out).join("summary.json"));
+        assert!(s["failure"].as_str().unwrap().contains("hung up"), "{s}");
+        assert_eq!(s["interrupted"], false);
+        assert!(s["torque_off"].is_boolean());
+        if out == "l" {
+            assert!(dir.join("l/checkpoint.json").exists());
+        }
+    }
+}
+
+/// `learn --hw` without `--auto-reset` and with no one at standard input says so and what to
+/// do, instead of claiming a signal.
+#[test]
+fn learning_on_a_robot_with_no_operator_says_so() {
+    let dir = scratch("no-operator");
+    let checkpoint = quick_checkpoint();
+    let (mut emulator, port) = spawn_emulator(&dir, &[]);
+    let o = run(
+        &dir,
+        &[
+            "learn",
+            "--hw",
+            &port,
+            "--from",
+            checkpoint.to_str().unwrap(),
+            "--no-pacing",
+            "--out",
+            "l",
+        ],
+    );
+    let _ = emulator.kill();
+    let _ = emulator.wait();
+    let err = stderr(&o);
+    assert_eq!(o.status.code(), Some(3), "{err}");
+    assert!(
+        err.contains(
+            "standard input closed: no operator to stand the robot up (use --auto-reset with an \
+             emulator)"
+        ),
+        "{err}"
+    );
+    assert!(!err.contains("signal"), "{err}");
+    let s = json(&dir.join("l/summary.json"));
+    assert!(
+        s["failure"].as_str().unwrap().contains("no operator"),
+        "{s}"
+    );
 }

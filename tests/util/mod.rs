@@ -155,3 +155,138 @@ pub fn spawn_emulator(dir: &Path, args: &[&str]) -> (Child, String) {
         .unwrap();
     (emulator, line.trim().to_string())
 }
+
+/// The paper scenario with pre-training cut short and a 5 s target walk, for tests that need
+/// a checkpoint quickly and walk it often (a robustness grid of 17 cases).
+pub fn quick_scenario(dir: &Path) -> PathBuf {
+    edited_scenario(dir, "quick.json", |v| {
+        v["pretrain"]["posture_sim_s"] = 20.0.into();
+        v["pretrain"]["critic_sim_s"] = 10.0.into();
+        v["learning"]["target_walk_s"] = 5.0.into();
+    })
+}
+
+/// A pre-trained checkpoint of [`quick_scenario`], made once per test binary, in the run
+/// directory `pretrain` wrote (with its manifest).
+pub fn quick_checkpoint() -> PathBuf {
+    static MADE: std::sync::OnceLock<PathBuf> = std::sync::OnceLock::new();
+    MADE.get_or_init(|| {
+        let dir = scratch("quick-checkpoint");
+        let scenario = quick_scenario(&dir);
+        let o = run(
+            &dir,
+            &[
+                "pretrain",
+                "--scenario",
+                scenario.to_str().unwrap(),
+                "--out",
+                "p",
+            ],
+        );
+        assert!(o.status.success(), "{}", stderr(&o));
+        dir.join("p/checkpoint.json")
+    })
+    .clone()
+}
+
+/// Copy the files of directory `from` (hidden ones too) into a new directory `to`, as
+/// `cp -r` does.
+pub fn copy_dir(from: &Path, to: &Path) {
+    std::fs::create_dir_all(to).unwrap();
+    for entry in std::fs::read_dir(from).unwrap() {
+        let entry = entry.unwrap();
+        if entry.file_type().unwrap().is_file() {
+            std::fs::copy(entry.path(), to.join(entry.file_name())).unwrap();
+        }
+    }
+}
+
+/// The files a run directory's manifest lists.
+pub fn manifest(dir: &Path) -> Vec<String> {
+    let m = json(&dir.join(".biped-run.json"));
+    m["files"]
+        .as_array()
+        .unwrap_or_else(|| panic!("{}: a manifest lists files: {m}", dir.display()))
+        .iter()
+        .map(|f| f.as_str().unwrap().to_string())
+        .collect()
+}
+
+/// Every file a run left in `dir` (all but the hidden manifest and lock) is one its manifest
+/// lists: what `--force` removes is exactly what the run wrote.
+pub fn assert_manifest_lists_every_file(dir: &Path) {
+    let listed = manifest(dir);
+    for name in files(dir) {
+        if !name.starts_with('.') {
+            assert!(
+                listed.contains(&name),
+                "{}: {name} is not in the manifest {listed:?}",
+                dir.display()
+            );
+        }
+    }
+}
+
+/// Wait until `child` holds the lock of run directory `dir` (its lock file holds the child's
+/// process id), at most 60 s.
+pub fn wait_for_lock(child: &mut Child, dir: &Path) {
+    let started = Instant::now();
+    let pid = child.id().to_string();
+    loop {
+        let held =
+            std::fs::read_to_string(dir.join(".biped-run.lock")).is_ok_and(|t| t.trim() == pid);
+        if held {
+            return;
+        }
+        assert!(
+            child.try_wait().unwrap().is_none(),
+            "the run ended before it locked {}",
+            dir.display()
+        );
+        assert!(
+            started.elapsed() < Duration::from_secs(60),
+            "{} was not locked within 60 s",
+            dir.display()
+        );
+        std::thread::sleep(Duration::from_millis(20));
+    }
+}
+
+/// Wait until `path` exists (a run has got that far), at most 60 s, while `child` runs.
+pub fn wait_for_file(child: &mut Child, path: &Path) {
+    let started = Instant::now();
+    while !path.exists() {
+        assert!(
+            child.try_wait().unwrap().is_none(),
+            "the run ended before it wrote {}",
+            path.display()
+        );
+        assert!(
+            started.elapsed() < Duration::from_secs(60),
+            "{} was not written within 60 s",
+            path.display()
+        );
+        std::thread::sleep(Duration::from_millis(20));
+    }
+}
+
+/// Start `biped --quiet args` in `dir` with stderr captured (and stdin closed).
+pub fn spawn(dir: &Path, args: &[&str]) -> Child {
+    biped()
+        .current_dir(dir)
+        .arg("--quiet")
+        .args(args)
+        .stdin(Stdio::null())
+        .stdout(Stdio::null())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap()
+}
+
+/// Wait at most `limit` for `child` to end; its exit code and stderr.
+pub fn finish_within(child: &mut Child, limit: Duration, what: &str) -> (Option<i32>, String) {
+    let code = exit_within(child, limit, what);
+    let mut err = String::new();
+    std::io::Read::read_to_string(&mut child.stderr.take().unwrap(), &mut err).unwrap();
+    (code, err)
+}

@@ -151,7 +151,11 @@ impl Checkpoint {
                 return Err(CheckpointError::Version {
                     file: file.into(),
                     // As written: a string "2" is not the version 2, and must not read as 0.
-                    found: found.map_or_else(|| "none".to_string(), |v| v.to_string()),
+                    found: match found {
+                        None => "none".to_string(),
+                        Some(v) if v.is_u64() => v.to_string(),
+                        Some(v) => format!("{v} (not a whole number)"),
+                    },
                     expected: FORMAT_VERSION,
                 });
             }

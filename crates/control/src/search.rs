@@ -131,7 +131,7 @@ impl EpisodeSearch {
                 None => Ok(()),
                 Some(i) => Err(bad(
                     &format!("{field}[{i}]"),
-                    format!("= {}: allowed range is [-{bound}, {bound}] rad", v[i]),
+                    format!("= {:?}: allowed range is [-{bound}, {bound}] rad", v[i]),
                 )),
             }
         };

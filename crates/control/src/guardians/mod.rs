@@ -84,7 +84,7 @@ pub(crate) fn check_weights(
     match cmac.weights().iter().position(|w| !(w.abs() <= bound)) {
         None => Ok(()),
         Some(i) => Err(ControlError::Checkpoint(format!(
-            "field `{what}.weights[{i}]` = {}: allowed range is [-{bound}, {bound}]{unit}",
+            "field `{what}.weights[{i}]` = {:?}: allowed range is [-{bound}, {bound}]{unit}",
             cmac.weights()[i]
         ))),
     }
