@@ -97,6 +97,50 @@ fn the_golden_exchanges_are_the_emulators_answers_and_protocol_md_lists_them() {
     assert_eq!(gains.kp_v_per_rad, 0.0);
 }
 
+/// PROTOCOL.md section 3, step 5: the golden case of the idle gap, each `gap` line's bytes sent
+/// with the line quiet for the gap at `|`, then without the pause.
+#[test]
+fn the_idle_gap_drops_a_lone_marker_as_protocol_md_says() {
+    let doc = include_str!("../PROTOCOL.md");
+    let cases: Vec<(String, Vec<u8>, Vec<u8>, String)> = doc
+        .lines()
+        .filter_map(|l| l.trim().strip_prefix("gap "))
+        .map(|l| {
+            let (name, rest) = l.split_once(':').expect("`gap NAME: hex | hex -> answer`");
+            let (sent, answer) = rest.split_once("->").expect("`->`");
+            let (before, after) = sent.split_once('|').expect("`|`, the pause");
+            (
+                name.trim().to_string(),
+                bytes(before),
+                bytes(after),
+                answer.trim().to_string(),
+            )
+        })
+        .collect();
+    let names: Vec<&str> = cases.iter().map(|(n, ..)| n.as_str()).collect();
+    assert_eq!(names, ["LONE_A5"]);
+    for (name, before, after, answer) in &cases {
+        assert_eq!(answer, "none", "{name}");
+        let t0 = Instant::now();
+        let quiet = t0 + Duration::from_millis(IDLE_GAP_MS);
+        let mut e = emulator();
+        assert!(e.process(before, t0).is_empty(), "{name}: nothing yet");
+        assert!(e.line_idle(quiet).is_empty(), "{name}: nothing at the gap");
+        assert!(e.process(after, quiet).is_empty(), "{name}: no answer");
+        // Without the pause the same bytes are the golden PING, answered with a STATE.
+        let mut e = emulator();
+        let whole = [before.clone(), after.clone()].concat();
+        let golden_ping = doc
+            .lines()
+            .find_map(|l| l.trim().strip_prefix("golden PING:"))
+            .expect("PROTOCOL.md has the golden PING");
+        assert_eq!(whole, bytes(golden_ping), "{name}");
+        let f = frames(&e.process(&whole, t0));
+        assert_eq!(f.len(), 1, "{name}: one answer without the pause");
+        assert_eq!((f[0].kind, f[0].seq), (MessageKind::State.as_byte(), 6));
+    }
+}
+
 #[test]
 fn frames_the_robot_does_not_understand_do_not_keep_the_watchdog_from_tripping() {
     let t0 = Instant::now();
