@@ -64,6 +64,8 @@ pub struct OutDir {
     written: Mutex<BTreeSet<String>>,
     /// The locked [`LOCK_FILE`], held until the run ends (dropping it unlocks).
     _lock: File,
+    /// Whether this run created the directory.
+    created: bool,
 }
 
 impl OutDir {
@@ -94,6 +96,7 @@ impl OutDir {
                 dir.display()
             );
         }
+        let created = !dir.exists();
         std::fs::create_dir_all(&dir).map_err(|e| {
             crate::exit::Environment(format!(
                 "cannot create the output directory {}: {e}",
@@ -116,6 +119,7 @@ impl OutDir {
             command: command.to_string(),
             written: Mutex::new(BTreeSet::new()),
             _lock: lock,
+            created,
         };
         out.write_manifest(&BTreeSet::new())?;
         Ok(out)
@@ -214,6 +218,35 @@ impl OutDir {
         };
         biped_report::write_json(self.dir.join(MANIFEST_FILE), &manifest)?;
         Ok(())
+    }
+}
+
+impl Drop for OutDir {
+    /// A run that wrote nothing (it failed on bad input found after the directory was
+    /// prepared, a port that does not exist) leaves no manifest or lock where nothing else
+    /// is, nor a directory it created: nothing of it is left behind.
+    fn drop(&mut self) {
+        let wrote = !self
+            .written
+            .lock()
+            .unwrap_or_else(|e| e.into_inner())
+            .is_empty();
+        if wrote {
+            return;
+        }
+        let only_ours = std::fs::read_dir(&self.dir).is_ok_and(|entries| {
+            entries.flatten().all(|e| {
+                let name = e.file_name();
+                name == MANIFEST_FILE || name == LOCK_FILE
+            })
+        });
+        if only_ours {
+            let _ = std::fs::remove_file(self.dir.join(MANIFEST_FILE));
+            let _ = std::fs::remove_file(self.dir.join(LOCK_FILE));
+            if self.created {
+                let _ = std::fs::remove_dir(&self.dir);
+            }
+        }
     }
 }
 

@@ -208,10 +208,13 @@ fn merged_shards_write_the_unsharded_table_and_bad_sets_are_refused() {
             &["--shard", &spec, "--out", &format!("s{k}")],
         );
         assert!(o.status.success(), "--shard {spec}: {}", stderr(&o));
-        assert_eq!(
-            files(&dir.join(format!("s{k}"))),
-            ["scenario.json", "shard.json"]
-        );
+        let shard_dir = dir.join(format!("s{k}"));
+        let visible: Vec<String> = files(&shard_dir)
+            .into_iter()
+            .filter(|n| !n.starts_with('.'))
+            .collect();
+        assert_eq!(visible, ["scenario.json", "shard.json"]);
+        assert_eq!(manifest(&shard_dir), visible, "its manifest lists them");
     }
     let shards = |ks: &[&str]| -> Vec<String> { ks.iter().map(|s| s.to_string()).collect() };
     let merge = |given: Vec<String>, out: &str| {
