@@ -30,6 +30,10 @@ pub const SYSTEM_FONT_PATHS: &[&str] = &[
     "C:\\Windows\\Fonts\\arial.ttf",
 ];
 
+/// The largest font file loaded, bytes (64 MiB; the largest common fonts, CJK ones, are
+/// about 30 MB): `BIPED_FONT` naming something larger is not a font.
+const MAX_FONT_BYTES: u64 = 64 << 20;
+
 /// DejaVu Sans (Bitstream Vera licence, `fonts/LICENSE-DejaVu.txt`): the font of last resort.
 static EMBEDDED_FONT: &[u8] = include_bytes!("../fonts/DejaVuSans.ttf");
 
@@ -162,6 +166,19 @@ fn load(path: &Path) -> Result<&'static str, String> {
     if let Some((_, outcome)) = loaded.iter().find(|(p, _)| p == path) {
         return outcome.clone();
     }
+    // Looked at before it is opened: a FIFO would block the read, a device never end it.
+    match std::fs::metadata(path) {
+        Err(e) => return Err(e.to_string()),
+        Ok(m) if !m.is_file() => return Err("not a regular file".to_string()),
+        Ok(m) if m.len() > MAX_FONT_BYTES => {
+            return Err(format!(
+                "{} bytes, over the {} MiB a font file may have",
+                m.len(),
+                MAX_FONT_BYTES >> 20
+            ))
+        }
+        Ok(_) => {}
+    }
     let outcome = match std::fs::read(path) {
         // A missing file is not remembered: it may be installed while a long run goes on, and
         // trying again costs nothing.
@@ -183,6 +200,26 @@ fn load(path: &Path) -> Result<&'static str, String> {
 mod tests {
     use super::*;
     use crate::test_dir;
+
+    #[test]
+    fn what_is_not_a_regular_file_is_not_read_as_a_font() {
+        let dir = test_dir("font-kinds");
+        let e = load(&dir).unwrap_err();
+        assert!(e.contains("not a regular file"), "{e}");
+        #[cfg(unix)]
+        {
+            assert!(load(Path::new("/dev/zero")).is_err());
+            let fifo = dir.join("fifo");
+            let made = std::process::Command::new("mkfifo").arg(&fifo).status();
+            if made.is_ok_and(|s| s.success()) {
+                // On a thread, so that a read that blocks fails the test instead of hanging it.
+                let (tx, rx) = std::sync::mpsc::channel();
+                std::thread::spawn(move || tx.send(load(&fifo).is_err()));
+                let refused = rx.recv_timeout(std::time::Duration::from_secs(10));
+                assert_eq!(refused, Ok(true), "a FIFO is refused at once");
+            }
+        }
+    }
 
     #[test]
     fn off_gives_no_font_and_no_warning() {
