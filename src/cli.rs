@@ -69,11 +69,13 @@ pub struct Common {
     #[arg(long)]
     pub seed: Option<u64>,
     /// Output directory. Default: results/runs/<command>-<scenario>-seed<N>. A directory
-    /// that holds an earlier run is refused unless --force is given.
+    /// that holds an earlier run is refused unless --force is given; one that holds files but
+    /// no run manifest (.biped-run.json), or that another run is using, is refused always.
     #[arg(long, value_name = "DIR")]
     pub out: Option<PathBuf>,
-    /// Replace the earlier run in the output directory: its files are removed first (all but
-    /// the checkpoint given to --from, which the new run replaces when it saves its own).
+    /// Replace the earlier run in the output directory: the files its manifest lists are
+    /// removed first, and nothing else (never a file this command reads, such as --from's
+    /// checkpoint, which the new run replaces only when it saves its own).
     #[arg(long)]
     pub force: bool,
 }

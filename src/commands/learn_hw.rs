@@ -4,8 +4,10 @@
 //! Walking time and dead time (the restarts after falls) are counted apart, as in Figure 14.
 //!
 //! Safety: the serial link clamps and rate-limits every target before it is sent; on SIGINT,
-//! SIGTERM or any error it sends torque off first, and only then is the checkpoint written
-//! (exit 130 after a signal).
+//! SIGTERM or any error it sends torque off first, and only then are the checkpoint and the
+//! summary written (exit 130 after a signal). A run that fails on the way (the link hangs up,
+//! the robot faults, no operator answers) writes what it had, its summary naming the
+//! `failure`, and says whether the robot acknowledged torque off or why it could not (exit 3).
 
 use super::shared::{
     eval_scenario, load_checkpoint, prepare_out_dir, scenario_for, write_learning_figures,
