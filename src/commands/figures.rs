@@ -129,7 +129,7 @@ fn wanted(only: &Option<Vec<u32>>) -> Result<Vec<u32>> {
 pub fn run(args: FiguresArgs, quiet: bool) -> Result<ExitCode> {
     let wanted = wanted(&args.only)?;
     let (scenario, seed) = scenario_and_seed(&args.common)?;
-    let out = super::shared::prepare_run_dir(&args.common, "figures", &scenario, seed, None)?;
+    let out = super::shared::prepare_run_dir(&args.common, "figures", &scenario, seed, &[])?;
     let want = |range: &[u32]| wanted.iter().any(|n| range.contains(n));
     let need_eval = want(&[15, 16, 17, 18, 19, 20, 21, 22, 23]);
     let need_hw = want(&[14]);
@@ -164,7 +164,15 @@ pub fn run(args: FiguresArgs, quiet: bool) -> Result<ExitCode> {
     }
     stages.timings.push((names[0], t.elapsed().as_secs_f64()));
     if need_learn {
-        learning_stages(&mut stages, &scenario, seed, need_eval, need_hw)?;
+        // However deep a signal stopped it, the message says what was saved, as every
+        // command's does.
+        learning_stages(&mut stages, &scenario, seed, need_eval, need_hw).map_err(|e| {
+            if crate::exit::code_for(&e) == crate::exit::INTERRUPTED {
+                interrupted(&out)
+            } else {
+                e
+            }
+        })?;
     }
     stages.pb.set_position(names.len() as u64);
     stages.pb.finish_and_clear();
@@ -838,6 +846,6 @@ fn write_index(
             .collect::<Vec<_>>()
             .join(", ")
     )?;
-    biped_report::atomic_write(out.file("index.md"), s.as_bytes())?;
+    out.write("index.md", s.as_bytes())?;
     Ok(())
 }
