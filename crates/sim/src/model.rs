@@ -34,9 +34,15 @@ use biped_robot::{joint_index, JointKind, Leg, LEG_JOINTS};
 use rapier2d::prelude::*;
 
 /// Sole thickness of the foot box: the box reaches up from the sole this far.
-const FOOT_THICKNESS_M: f64 = 0.02;
+pub const FOOT_THICKNESS_M: f64 = 0.02;
 /// Mass of the handle body when the cart's bars are compliant.
-const HANDLE_MASS_KG: f64 = 0.1;
+pub const HANDLE_MASS_KG: f64 = 0.1;
+/// Rotational inertia of that handle body, kg m^2 (its rotation is locked to the frame's, so
+/// any small positive value serves).
+pub const HANDLE_INERTIA_KG_M2: f64 = 1e-4;
+/// Friction coefficient of the ground; a contact's is the product with the foot's or wheel's
+/// (`sim.foot_friction`, `sim.wheel_friction`), so those are the contacts' coefficients.
+pub const GROUND_FRICTION: f64 = 1.0;
 /// The robot starts this far above the ground so its first contact is a gentle settle,
 /// not an overlap the solver must push out.
 pub const START_GAP_M: f64 = 0.0005;
@@ -140,27 +146,156 @@ pub fn uneven_ground_heights(robot: &RobotParams, amplitude_m: f64, seed: u64) -
         .collect()
 }
 
+/// A body's mass, centre of mass and rotational inertia about that centre, in the body's own
+/// frame (on its proximal joint axis; see the module docs), as [`build`] gives them to rapier.
+/// The MJCF export ([`crate::mjcf`]) writes the same values.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct MassProps {
+    /// Mass, kg.
+    pub mass_kg: f64,
+    /// Centre of mass in the body's frame, m (x forward, y up when the body's angle is 0).
+    pub com_m: (f64, f64),
+    /// Rotational inertia about the centre of mass, kg m^2.
+    pub inertia_kg_m2: f64,
+}
+
+/// A uniform rod of `mass_kg` and `length_m` hanging down from its body's origin (thigh,
+/// shank, arm): centre halfway, inertia `m L^2 / 12`.
+pub fn rod_mass(mass_kg: f64, length_m: f64) -> MassProps {
+    MassProps {
+        mass_kg,
+        com_m: (0.0, -length_m / 2.0),
+        inertia_kg_m2: mass_kg * length_m.powi(2) / 12.0,
+    }
+}
+
+/// The torso: a box `length_m` by `depth_m` of `mass_kg`, its centre `com_above_hip_m` above
+/// the hip axis.
+pub fn torso_mass(robot: &RobotParams) -> MassProps {
+    let t = &robot.torso;
+    MassProps {
+        mass_kg: t.mass_kg,
+        com_m: (0.0, t.com_above_hip_m),
+        inertia_kg_m2: t.mass_kg * (t.length_m.powi(2) + t.depth_m.powi(2)) / 12.0,
+    }
+}
+
+/// A foot of `mass_kg`: a block from heel to toe and from the sole to the ankle axis, its
+/// centre halfway along and 0.6 of the ankle height below the axis.
+pub fn foot_mass(robot: &RobotParams, mass_kg: f64) -> MassProps {
+    let f = &robot.foot;
+    MassProps {
+        mass_kg,
+        com_m: (f.length_m / 2.0 - f.heel_m, -f.ankle_height_m * 0.6),
+        inertia_kg_m2: mass_kg * (f.length_m.powi(2) + f.ankle_height_m.powi(2)) / 12.0,
+    }
+}
+
+/// The foot's collider, the box that touches the ground: its centre in the foot's frame and
+/// its half extents (heel to toe, sole up), m.
+pub fn foot_sole_box(robot: &RobotParams) -> ((f64, f64), (f64, f64)) {
+    let f = &robot.foot;
+    (
+        (
+            f.length_m / 2.0 - f.heel_m,
+            -f.ankle_height_m + FOOT_THICKNESS_M / 2.0,
+        ),
+        (f.length_m / 2.0, FOOT_THICKNESS_M / 2.0),
+    )
+}
+
+/// A wheel: a uniform disc, its centre on the axle.
+pub fn wheel_mass(robot: &RobotParams) -> MassProps {
+    let c = &robot.cart;
+    MassProps {
+        mass_kg: c.wheel_mass_kg,
+        com_m: (0.0, 0.0),
+        inertia_kg_m2: 0.5 * c.wheel_mass_kg * c.wheel_radius_m * c.wheel_radius_m,
+    }
+}
+
+/// The cart frame, its origin on the handle axis: the light frame (a uniform bar from the
+/// handle down to the axles, centred between them) and the corner masses on the axles.
+pub fn cart_frame_mass(robot: &RobotParams) -> MassProps {
+    let c = &robot.cart;
+    let (rear, front, axle_y) = cart_axles_m(robot);
+    let frame_com = ((rear + front) / 2.0, axle_y / 2.0);
+    let mass = c.frame_mass_kg + 2.0 * c.corner_mass_kg;
+    let com = (
+        (c.frame_mass_kg * frame_com.0 + c.corner_mass_kg * (rear + front)) / mass,
+        (c.frame_mass_kg * frame_com.1 + 2.0 * c.corner_mass_kg * axle_y) / mass,
+    );
+    let d2 = |p: (f64, f64)| (p.0 - com.0).powi(2) + (p.1 - com.1).powi(2);
+    let frame_size2 = c.wheelbase_m.powi(2) + axle_y.powi(2);
+    let inertia = c.frame_mass_kg * (frame_size2 / 12.0 + d2(frame_com))
+        + c.corner_mass_kg * (d2((rear, axle_y)) + d2((front, axle_y)));
+    MassProps {
+        mass_kg: mass,
+        com_m: com,
+        inertia_kg_m2: inertia,
+    }
+}
+
+/// The sprung handle's spring, when the cart's bars are compliant
+/// (`imperfections.handle_stiffness_n_per_m` > 0): its stiffness, N/m, and damping, N s/m,
+/// the same in x and y. Critically damped for the handle's own mass riding on the spring,
+/// plus the arm's.
+pub fn handle_spring(robot: &RobotParams, sim: &SimParams) -> Option<(f64, f64)> {
+    let k = sim.imperfections.handle_stiffness_n_per_m;
+    (k > 0.0).then(|| {
+        let k = k as f32;
+        let damping = 2.0 * (k * (HANDLE_MASS_KG + robot.arm.mass_kg) as f32).sqrt();
+        (k as f64, damping as f64)
+    })
+}
+
+/// The hip axis's height when the robot is built standing: the right leg's length (after the
+/// imperfections) above the ankle height, plus [`START_GAP_M`].
+pub fn standing_hip_y_m(robot: &RobotParams, sim: &SimParams) -> f64 {
+    let (r_thigh, r_shank, _) = leg_geometry(robot, sim, Leg::Right);
+    robot.foot.ankle_height_m + r_thigh + r_shank + START_GAP_M
+}
+
+/// Where the arm is built for a standing pose with the hip at height `hip_y` (m): from the
+/// shoulder at the torso's top, down and forward to the handle at its constant height.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ArmPose {
+    /// The shoulder axis, world x and y, m.
+    pub shoulder_m: (f64, f64),
+    /// The arm's absolute angle (0 hanging straight down, positive with the hand forward).
+    pub angle_rad: f64,
+    /// The handle axis's x, m (its y is `cart.handle_height_m`).
+    pub handle_x_m: f64,
+}
+
+/// The arm's pose for `pose` with the hip at height `hip_y` (m).
+pub fn arm_pose(robot: &RobotParams, pose: StandingPose, hip_y: f64) -> ArmPose {
+    let t = &robot.torso;
+    let shoulder_x = -t.length_m * pose.torso_rad.sin();
+    let shoulder_y = hip_y + t.length_m * pose.torso_rad.cos();
+    let arm_len = robot.arm.length_m;
+    let handle_y = robot.cart.handle_height_m;
+    let angle = ((shoulder_y - handle_y) / arm_len).clamp(-1.0, 1.0).acos();
+    ArmPose {
+        shoulder_m: (shoulder_x, shoulder_y),
+        angle_rad: angle,
+        handle_x_m: shoulder_x + arm_len * angle.sin(),
+    }
+}
+
 fn v(x: f64, y: f64) -> Vector {
     Vector::new(x as f32, y as f32)
 }
 
-fn body(
-    world: &mut PhysicsWorld,
-    x: f64,
-    y: f64,
-    angle: f64,
-    com: (f64, f64),
-    mass: f64,
-    inertia: f64,
-) -> RigidBodyHandle {
+fn body(world: &mut PhysicsWorld, x: f64, y: f64, angle: f64, m: MassProps) -> RigidBodyHandle {
     let rb = RigidBodyBuilder::dynamic()
         .translation(v(x, y))
         .rotation(angle as f32)
         .can_sleep(false)
         .additional_mass_properties(MassProperties::new(
-            v(com.0, com.1),
-            mass as f32,
-            inertia as f32,
+            v(m.com_m.0, m.com_m.1),
+            m.mass_kg as f32,
+            m.inertia_kg_m2 as f32,
         ));
     world.insert_body(rb)
 }
@@ -182,8 +317,8 @@ fn revolute(
     world.insert_impulse_joint(parent, child, j)
 }
 
-/// Thigh and shank lengths and the mass scale of a leg after the imperfections.
-fn leg_geometry(robot: &RobotParams, sim: &SimParams, leg: Leg) -> (f64, f64, f64) {
+/// Thigh and shank lengths (m) and the mass scale of a leg after the imperfections.
+pub fn leg_geometry(robot: &RobotParams, sim: &SimParams, leg: Leg) -> (f64, f64, f64) {
     let (length_scale, mass_scale) = match leg {
         Leg::Right => (1.0, 1.0),
         Leg::Left => (
@@ -316,7 +451,7 @@ fn insert_ground(
     let ground = world.insert_body(RigidBodyBuilder::fixed().translation(v(0.0, low_m - 0.5)));
     let ground_collider = |shape: ColliderBuilder| {
         shape
-            .friction(1.0)
+            .friction(GROUND_FRICTION as f32)
             .collision_groups(ground_group)
             .friction_combine_rule(CoefficientCombineRule::Multiply)
     };
@@ -347,19 +482,8 @@ fn insert_torso(
 ) -> (RigidBodyHandle, f64) {
     // The hip stands over the origin with both legs vertical; the right leg decides the
     // hip height, and a shorter left leg (imperfections) stands on its toes' worth of air.
-    let (r_thigh, r_shank, _) = leg_geometry(robot, sim, Leg::Right);
-    let hip_y = robot.foot.ankle_height_m + r_thigh + r_shank + START_GAP_M;
-    let t = &robot.torso;
-    let torso_inertia = t.mass_kg * (t.length_m.powi(2) + t.depth_m.powi(2)) / 12.0;
-    let torso = body(
-        world,
-        0.0,
-        hip_y,
-        pose.torso_rad,
-        (0.0, t.com_above_hip_m),
-        t.mass_kg,
-        torso_inertia,
-    );
+    let hip_y = standing_hip_y_m(robot, sim);
+    let torso = body(world, 0.0, hip_y, pose.torso_rad, torso_mass(robot));
     (torso, hip_y)
 }
 
@@ -381,25 +505,9 @@ fn insert_leg(
     let m_thigh = robot.thigh.mass_kg * mass_scale;
     let m_shank = robot.shank.mass_kg * mass_scale;
     let m_foot = robot.foot.mass_kg * mass_scale;
-    let thigh = body(
-        world,
-        0.0,
-        hip_y,
-        0.0,
-        (0.0, -thigh_len / 2.0),
-        m_thigh,
-        m_thigh * thigh_len.powi(2) / 12.0,
-    );
+    let thigh = body(world, 0.0, hip_y, 0.0, rod_mass(m_thigh, thigh_len));
     let knee_y = hip_y - thigh_len;
-    let shank = body(
-        world,
-        0.0,
-        knee_y,
-        0.0,
-        (0.0, -shank_len / 2.0),
-        m_shank,
-        m_shank * shank_len.powi(2) / 12.0,
-    );
+    let shank = body(world, 0.0, knee_y, 0.0, rod_mass(m_shank, shank_len));
     let ankle_y = knee_y - shank_len;
     let (foot, foot_collider) = insert_foot(world, robot, sim, ankle_y, m_foot, foot_group);
     let lim = |k: JointKind| {
@@ -433,16 +541,11 @@ fn insert_foot(
     m_foot_kg: f64,
     foot_group: InteractionGroups,
 ) -> (RigidBodyHandle, ColliderHandle) {
-    let f = &robot.foot;
-    let centre = (f.length_m / 2.0 - f.heel_m, -f.ankle_height_m * 0.6);
-    let foot_inertia = m_foot_kg * (f.length_m.powi(2) + f.ankle_height_m.powi(2)) / 12.0;
-    let foot = body(world, 0.0, ankle_y, 0.0, centre, m_foot_kg, foot_inertia);
+    let foot = body(world, 0.0, ankle_y, 0.0, foot_mass(robot, m_foot_kg));
+    let (centre, half) = foot_sole_box(robot);
     let foot_collider = world.insert_collider(
-        ColliderBuilder::cuboid((f.length_m / 2.0) as f32, (FOOT_THICKNESS_M / 2.0) as f32)
-            .translation(v(
-                f.length_m / 2.0 - f.heel_m,
-                -f.ankle_height_m + FOOT_THICKNESS_M / 2.0,
-            ))
+        ColliderBuilder::cuboid(half.0 as f32, half.1 as f32)
+            .translation(v(centre.0, centre.1))
             .density(0.0)
             .friction(sim.foot_friction as f32)
             .restitution(0.0)
@@ -460,33 +563,23 @@ fn insert_arm(
     torso: RigidBodyHandle,
     hip_y: f64,
 ) -> (RigidBodyHandle, f64) {
-    let t = &robot.torso;
     // Arm: from the shoulder at the torso's top, down and forward to the handle at its
     // constant height.
-    let shoulder_x = -t.length_m * pose.torso_rad.sin();
-    let shoulder_y = hip_y + t.length_m * pose.torso_rad.cos();
-    let arm_len = robot.arm.length_m;
-    let c = &robot.cart;
-    let handle_y = c.handle_height_m;
-    let arm_angle = ((shoulder_y - handle_y) / arm_len).clamp(-1.0, 1.0).acos();
-    let handle_x = shoulder_x + arm_len * arm_angle.sin();
-    let m_arm = robot.arm.mass_kg;
+    let a = arm_pose(robot, pose, hip_y);
     let arm = body(
         world,
-        shoulder_x,
-        shoulder_y,
-        arm_angle,
-        (0.0, -arm_len / 2.0),
-        m_arm,
-        m_arm * arm_len.powi(2) / 12.0,
+        a.shoulder_m.0,
+        a.shoulder_m.1,
+        a.angle_rad,
+        rod_mass(robot.arm.mass_kg, robot.arm.length_m),
     );
-    revolute(world, torso, arm, (0.0, t.length_m), None);
-    (arm, handle_x)
+    revolute(world, torso, arm, (0.0, robot.torso.length_m), None);
+    (arm, a.handle_x_m)
 }
 
 /// The cart's rear and front axles' x and their y, m, in the cart frame (origin on the
 /// handle axis).
-fn cart_axles_m(robot: &RobotParams) -> (f64, f64, f64) {
+pub fn cart_axles_m(robot: &RobotParams) -> (f64, f64, f64) {
     let c = &robot.cart;
     let handle_y = c.handle_height_m;
     let axle_y = c.wheel_radius_m - handle_y;
@@ -501,22 +594,10 @@ fn insert_cart_frame(
     robot: &RobotParams,
     handle_x_m: f64,
 ) -> RigidBodyHandle {
-    let c = &robot.cart;
-    let handle_y = c.handle_height_m;
     // Cart frame, its origin on the handle axis: handle, bars down to the axles, the corner
     // masses on the axles (low, so the cart does not pitch).
-    let (rear, front, axle_y) = cart_axles_m(robot);
-    let frame_com = ((rear + front) / 2.0, axle_y / 2.0);
-    let mass = c.frame_mass_kg + 2.0 * c.corner_mass_kg;
-    let com = (
-        (c.frame_mass_kg * frame_com.0 + c.corner_mass_kg * (rear + front)) / mass,
-        (c.frame_mass_kg * frame_com.1 + 2.0 * c.corner_mass_kg * axle_y) / mass,
-    );
-    let d2 = |p: (f64, f64)| (p.0 - com.0).powi(2) + (p.1 - com.1).powi(2);
-    let frame_size2 = c.wheelbase_m.powi(2) + axle_y.powi(2);
-    let inertia = c.frame_mass_kg * (frame_size2 / 12.0 + d2(frame_com))
-        + c.corner_mass_kg * (d2((rear, axle_y)) + d2((front, axle_y)));
-    body(world, handle_x_m, handle_y, 0.0, com, mass, inertia)
+    let handle_y = robot.cart.handle_height_m;
+    body(world, handle_x_m, handle_y, 0.0, cart_frame_mass(robot))
 }
 
 /// The body the hand holds: with compliant bars a small handle body sprung to the cart
@@ -529,20 +610,14 @@ fn insert_handle(
     handle_x_m: f64,
 ) -> RigidBodyHandle {
     let handle_y = robot.cart.handle_height_m;
-    let m_arm = robot.arm.mass_kg;
-    if sim.imperfections.handle_stiffness_n_per_m > 0.0 {
-        let handle = body(
-            world,
-            handle_x_m,
-            handle_y,
-            0.0,
-            (0.0, 0.0),
-            HANDLE_MASS_KG,
-            1e-4,
-        );
-        let k = sim.imperfections.handle_stiffness_n_per_m as f32;
-        // Critically damped for the handle's own mass riding on the spring, plus the arm's.
-        let damping = 2.0 * (k * (HANDLE_MASS_KG + m_arm) as f32).sqrt();
+    if let Some((k, damping)) = handle_spring(robot, sim) {
+        let mass = MassProps {
+            mass_kg: HANDLE_MASS_KG,
+            com_m: (0.0, 0.0),
+            inertia_kg_m2: HANDLE_INERTIA_KG_M2,
+        };
+        let handle = body(world, handle_x_m, handle_y, 0.0, mass);
+        let (k, damping) = (k as f32, damping as f32);
         let spring = GenericJointBuilder::new(JointAxesMask::ANG_X)
             .local_anchor1(v(0.0, 0.0))
             .local_anchor2(v(0.0, 0.0))
@@ -575,19 +650,15 @@ fn insert_wheels(
     let mut wheels = [cart; 2];
     let mut wheel_colliders = [placeholder; 2];
     for (i, axle_x) in [rear, front].into_iter().enumerate() {
-        let m = c.wheel_mass_kg;
-        let r = c.wheel_radius_m;
         let wheel = body(
             world,
             handle_x_m + axle_x,
             c.wheel_radius_m,
             0.0,
-            (0.0, 0.0),
-            m,
-            0.5 * m * r * r,
+            wheel_mass(robot),
         );
         wheel_colliders[i] = world.insert_collider(
-            ColliderBuilder::ball(r as f32)
+            ColliderBuilder::ball(c.wheel_radius_m as f32)
                 .density(0.0)
                 .friction(sim.wheel_friction as f32)
                 .restitution(0.0)
