@@ -54,6 +54,10 @@ pub enum Command {
     Merge(MergeArgs),
     /// Print the embedded default scenario (to start a new scenario file from).
     Scenario(ScenarioArgs),
+    /// Write the scenario's robot and cart as a model for another simulator: `--mjcf FILE`
+    /// writes MuJoCo's MJCF (planar links, joints and stops, the cart, the arms pinned to the
+    /// handle, the six motors as torque actuators with their gear ratios).
+    Export(ExportArgs),
 }
 
 /// Flags every command that runs a scenario shares.
@@ -409,6 +413,21 @@ pub struct MergeArgs {
     #[arg(long, value_name = "DIR")]
     pub out: Option<PathBuf>,
     /// Replace the earlier run in the output directory.
+    #[arg(long)]
+    pub force: bool,
+}
+
+#[derive(Args, Debug)]
+pub struct ExportArgs {
+    /// Write the MuJoCo (MJCF) model to this file. An existing file is refused unless --force
+    /// is given; a missing directory is created.
+    #[arg(long, value_name = "FILE", required = true)]
+    pub mjcf: PathBuf,
+    /// Scenario file (JSON): its `robot` and `sim` sections are exported. Default: the
+    /// embedded scenarios/paper.json.
+    #[arg(long, value_name = "FILE")]
+    pub scenario: Option<PathBuf>,
+    /// Replace the file if it exists.
     #[arg(long)]
     pub force: bool,
 }

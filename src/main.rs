@@ -69,5 +69,6 @@ fn run(cli: cli::Cli) -> anyhow::Result<ExitCode> {
             ],
         ),
         Command::Scenario(args) => commands::scenario::run(args),
+        Command::Export(args) => commands::export::run(args),
     }
 }

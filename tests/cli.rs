@@ -11,7 +11,7 @@ fn help_lists_the_commands() {
     assert!(o.status.success());
     let text = String::from_utf8_lossy(&o.stdout);
     for c in [
-        "sim", "pretrain", "learn", "eval", "figures", "emulate", "ablate", "bench",
+        "sim", "pretrain", "learn", "eval", "figures", "emulate", "ablate", "bench", "export",
     ] {
         assert!(text.contains(c), "--help mentions {c}");
     }
@@ -78,6 +78,71 @@ fn sim_writes_its_outputs_and_is_deterministic() {
         assert!(s[key].as_f64().is_some(), "summary has {key}");
     }
     assert_eq!(json(&dir.join("a/scenario.json"))["seed"], 5);
+}
+
+#[test]
+fn export_writes_mjcf_and_refuses_what_it_cannot_write() {
+    let dir = scratch("export");
+    let o = run(&dir, &["export", "--mjcf", "model/biped.xml"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let xml = std::fs::read_to_string(dir.join("model/biped.xml")).unwrap();
+    assert!(xml.starts_with("<?xml") && xml.trim_end().ends_with("</mujoco>"));
+    for part in [
+        "<connect name=\"hand\" body1=\"arm\" body2=\"cart\"",
+        "name=\"right_knee\" type=\"hinge\" axis=\"0 -1 0\" limited=\"true\" range=\"-2 0\"",
+        "<motor name=\"left_hip\" joint=\"left_hip\" gear=\"50\"",
+        "timestep=\"0.002\"",
+    ] {
+        assert!(xml.contains(part), "the model has {part}");
+    }
+    // An existing file is kept unless --force.
+    let o = run(&dir, &["export", "--mjcf", "model/biped.xml"]);
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert!(stderr(&o).contains("--force"), "{}", stderr(&o));
+    let o = run(&dir, &["export", "--mjcf", "model/biped.xml", "--force"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    // The sprung cart bars of the hardware scenario add the handle body.
+    let hw = biped().args(["scenario", "--hardware"]).output().unwrap();
+    std::fs::write(dir.join("hw.json"), &hw.stdout).unwrap();
+    let o = run(
+        &dir,
+        &["export", "--mjcf", "hw.xml", "--scenario", "hw.json"],
+    );
+    assert!(o.status.success(), "{}", stderr(&o));
+    let xml = std::fs::read_to_string(dir.join("hw.xml")).unwrap();
+    assert!(xml.contains("body2=\"handle\""));
+    // Bad input: exit 2, the field named, nothing written.
+    let rough = edited_scenario(&dir, "rough.json", |v| {
+        v["sim"]["world"] = serde_json::json!({"ground_roughness_m": 0.01})
+    });
+    let bad_mass = edited_scenario(&dir, "mass.json", |v| {
+        v["robot"]["thigh"]["mass_kg"] = (-1.0).into()
+    });
+    for (scenario, named) in [
+        (&rough, "sim.world.ground_roughness_m"),
+        (&bad_mass, "robot.thigh.mass_kg"),
+    ] {
+        let o = run(
+            &dir,
+            &[
+                "export",
+                "--mjcf",
+                "bad.xml",
+                "--scenario",
+                &scenario.display().to_string(),
+            ],
+        );
+        assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+        assert_eq!(stderr(&o).lines().count(), 1, "{}", stderr(&o));
+        assert!(stderr(&o).contains(named), "{}", stderr(&o));
+        assert!(!dir.join("bad.xml").exists());
+    }
+    // A path that cannot be written (its directory is a file): exit 3, the path named.
+    std::fs::write(dir.join("blocker"), "").unwrap();
+    let o = run(&dir, &["export", "--mjcf", "blocker/biped.xml"]);
+    assert_eq!(o.status.code(), Some(3), "{}", stderr(&o));
+    assert_eq!(stderr(&o).lines().count(), 1, "{}", stderr(&o));
+    assert!(stderr(&o).contains("blocker"), "{}", stderr(&o));
 }
 
 #[test]

@@ -10,6 +10,7 @@ pub mod ablate;
 pub mod bench;
 pub mod emulate;
 pub mod eval;
+pub mod export;
 pub mod figures;
 pub mod learn;
 pub mod learn_hw;

@@ -3,6 +3,7 @@
 //!
 //! - [`model`]: the rapier world (links, cart, wheels, ground, joints and knee stops).
 //! - [`motor`]: DC motors, gearboxes, current-limiting amplifiers and the PID position loops.
+//! - [`mjcf`]: the same robot and cart as a MuJoCo model (MJCF), for `biped export --mjcf`.
 //! - [`ledger`]: energy, currents, contact impulses and foot slip summed over a run.
 //! - [`gait`]: steps, step length, period and speed measured from ground truth.
 //! - [`simulator`]: the `Robot` implementation, encoders, ground truth and drawing.
@@ -11,6 +12,7 @@
 pub mod controllers;
 pub mod gait;
 pub mod ledger;
+pub mod mjcf;
 pub mod model;
 pub mod motor;
 pub mod simulator;
