@@ -602,6 +602,15 @@ impl Simulator {
         [impulse[0] / dt, impulse[1] / dt]
     }
 
+    /// The ground's force along its normal (world y) on the rear and the front wheel over the
+    /// last physics step, N: ground truth, for evaluation and tests (the weight the cart's
+    /// wheels carry; `GroundTruth::foot_normal_force_n` is the feet's).
+    pub fn wheel_normal_forces_n(&self) -> [f64; 2] {
+        self.model
+            .wheel_colliders
+            .map(|c| self.ground_force_on(c)[1])
+    }
+
     /// Add the last physics step's ground contacts to the ledger.
     fn account_contacts(&mut self) {
         let dt = self.sim.physics_dt_s;
