@@ -629,18 +629,19 @@ def way(rec):
 
 
 def fall_table(r):
-    out = ["| motors off, torso tilted at the start | simulator, gear friction | time to failure (s) | vs ours | failure, posture then |",
-           "|---|---|---|---|---|"]
+    out = ["| motors off, torso's start tilt | simulator | gear friction | time to failure (s) | vs ours | failure, posture then |",
+           "|---|---|---|---|---|---|"]
     for tilt, row in r.items():
         ours = row["ours"]["time_s"]
-        how = "`biped sim --motors-off`" if float(tilt) == 0 else "the `crosscheck fall` example"
-        for who, label in [("ours", f"ours (rapier2d), ours: {how}"), ("mujoco", "MuJoCo, ours"),
-                           ("mujoco_armature", "MuJoCo, ours, + rotor inertia"),
-                           ("ours_stick", "ours, trial stick-slip (rapier joint motors)"),
-                           ("mujoco_as_exported", "MuJoCo as exported (frictionloss, stick-slip)")]:
+        how = "`biped sim --motors-off`" if float(tilt) == 0 else "`crosscheck fall`"
+        for who, label, friction in [("ours", f"ours (rapier2d), {how}", "ours, smoothed"),
+                                     ("mujoco", "MuJoCo", "ours, smoothed"),
+                                     ("mujoco_armature", "MuJoCo + rotor inertia", "ours, smoothed"),
+                                     ("ours_stick", "ours (rapier2d), `crosscheck fall`", "stick-slip, trial (rapier joint motors)"),
+                                     ("mujoco_as_exported", "MuJoCo as exported", "stick-slip (frictionloss)")]:
             x = row[who]
             ts = f"{x['time_s']:.2f}" if x["fell"] else f"> {FALL_S:g}"
-            out.append(f"| {float(tilt):+g} rad | {label} | {ts} | {pct(ours, x['time_s']) if who != 'ours' else ''} | {way(x)} |")
+            out.append(f"| {float(tilt):+g} rad | {label} | {friction} | {ts} | {pct(ours, x['time_s']) if who != 'ours' else ''} | {way(x)} |")
     return "\n".join(out)
 
 
