@@ -142,7 +142,7 @@ fn stand(robot: RobotParams, sim: SimParams, seed: u64, settle_s: f64, measure_s
         "hand_x_n",
         "hand_y_n",
     ];
-    let mut samples: Vec<Vec<f64>> = vec![Vec::with_capacity(measure); names.len()];
+    let mut samples: Vec<Vec<f64>> = names.iter().map(|_| Vec::with_capacity(measure)).collect();
     let mut knee = [0.0f64; 2];
     for _ in 0..measure {
         s.step(&controllers::stand(&standing)).unwrap();
@@ -311,7 +311,7 @@ fn pendulum(
     let angle = |world: &PhysicsWorld, (p, c): (RigidBodyHandle, RigidBodyHandle)| {
         (world.bodies[c].rotation().angle() - world.bodies[p].rotation().angle()) as f64
     };
-    let mut series: Vec<Vec<f64>> = vec![Vec::with_capacity(steps + 1); 5];
+    let mut series: Vec<Vec<f64>> = (0..5).map(|_| Vec::with_capacity(steps + 1)).collect();
     for k in 0..=steps {
         series[0].push(k as f64 * dt);
         for leg in Leg::BOTH {
