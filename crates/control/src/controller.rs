@@ -16,6 +16,7 @@ use crate::actor::{mean_action, Actor};
 use crate::context::{PostureHistory, StepContext};
 use crate::cpg::Cpg;
 use crate::error::ControlError;
+use crate::foot_placement::{FootPlacement, FootPlacementGains};
 use crate::gait::ideal_support;
 use crate::guardian::{Guardian, GuardianRole, Proposal};
 use crate::guardians::{
@@ -101,6 +102,9 @@ pub struct StepRecord {
     pub posture_acting: bool,
     /// Whether the free foot hit an obstacle in the transition into this state.
     pub obstacle_hit: bool,
+    /// The foot placement controller's change of the CPG's step-length input, m (0 without
+    /// it; `crate::foot_placement`).
+    pub step_length_change_m: f64,
 }
 
 /// How the last transition was judged (failures included): the critics, the total critic,
@@ -145,6 +149,10 @@ pub struct Controller {
     pub episode_search: Option<EpisodeSearch>,
     /// The Gaussian unit and the joint-level output stage.
     pub actor: Actor,
+    /// Foot placement from the body's lean, when `foot_placement.enabled` (beyond the
+    /// paper; `crate::foot_placement`).
+    pub foot_placement: Option<FootPlacement>,
+    control_period_s: f64,
     /// What learns at present.
     pub mode: Mode,
     supervised: Option<f64>,
@@ -196,6 +204,11 @@ impl Controller {
                 SearchScope::Episode => Some(EpisodeSearch::new(&s.actor.episode_search, seed)?),
             },
             actor: Actor::new(&s.actor, s.robot.control_period_s, seed),
+            foot_placement: s
+                .foot_placement
+                .enabled
+                .then(|| FootPlacement::new(&s.foot_placement, seed)),
+            control_period_s: s.robot.control_period_s,
             mode: Mode::learning(),
             supervised: (s.cpg.learn_from_guardians == GuardianLearning::Supervised)
                 .then_some(s.cpg.supervised_alpha),
@@ -294,7 +307,7 @@ impl Controller {
     /// episode.
     pub fn begin_search_episode(&mut self) -> Result<(), ControlError> {
         if let Some(search) = &mut self.episode_search {
-            search.begin(&mut self.cpg)?;
+            search.begin(&mut self.cpg, self.foot_placement.as_mut())?;
         }
         Ok(())
     }
@@ -310,9 +323,10 @@ impl Controller {
     /// and, at the end of a pair, learn; `None` abandons it (an interrupted episode).
     pub fn end_search_episode(&mut self, r: Option<f64>) -> Result<(), ControlError> {
         if let Some(search) = &mut self.episode_search {
+            let fp = self.foot_placement.as_mut();
             match r {
-                Some(r) => search.end(&mut self.cpg, r)?,
-                None => search.abandon(&mut self.cpg),
+                Some(r) => search.end(&mut self.cpg, fp, r)?,
+                None => search.abandon(&mut self.cpg, fp),
             }
         }
         Ok(())
@@ -352,6 +366,9 @@ impl Controller {
         for g in &mut self.guardians {
             g.guardian.begin_episode(&ctx);
             g.acted = false;
+        }
+        if let Some(fp) = &mut self.foot_placement {
+            fp.begin_episode();
         }
         // Supervision still held from an episode that ended without failing is trusted.
         let _ = self.cpg.trust_until(f64::INFINITY);
@@ -462,7 +479,13 @@ impl Controller {
         self.history.push(sensors.posture_rad);
         let mut ctx = self.context(*sensors, time_s, phase, step_length_m, energy_j);
         self.judge_and_learn(&ctx, None)?;
-        ctx.cpg_rad = self.cpg.output(phase, self.period_s, step_length_m)?;
+        let step_length_change_m = match &mut self.foot_placement {
+            Some(fp) => fp.step_length_change_m(sensors.posture_rad, self.control_period_s),
+            None => 0.0,
+        };
+        ctx.cpg_rad =
+            self.cpg
+                .output(phase, self.period_s, step_length_m + step_length_change_m)?;
         let mut proposals = std::mem::take(&mut self.proposals);
         proposals.clear();
         let mut posture_acting = false;
@@ -493,6 +516,7 @@ impl Controller {
             sigma_rad: sigma,
             posture_acting,
             obstacle_hit: self.obstacle_hit,
+            step_length_change_m,
         });
         Ok(targets)
     }
@@ -548,6 +572,9 @@ pub struct ControllerState {
     /// The episode search's state, when searching by episode.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub episode_search: Option<EpisodeSearch>,
+    /// The foot placement controller's learned gains, when it is on.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub foot_placement: Option<FootPlacementGains>,
 }
 
 impl Controller {
@@ -563,6 +590,7 @@ impl Controller {
             exploration: self.exploration.clone(),
             gaussian: self.actor.gaussian.clone(),
             episode_search: self.episode_search.clone(),
+            foot_placement: self.foot_placement.as_ref().map(|f| f.gains()),
         }
     }
 
@@ -595,6 +623,19 @@ impl Controller {
         // A state saved without an episode search (pre-training) leaves the fresh one.
         if let (Some(mine), Some(saved)) = (&mut self.episode_search, &state.episode_search) {
             *mine = mine.restored(saved);
+        }
+        // A state saved without foot placement (the paper's architecture, pre-training)
+        // leaves its initial gains.
+        if let (Some(fp), Some(gains)) = (&mut self.foot_placement, state.foot_placement) {
+            let g = gains.to_array();
+            if let Some(i) = g.iter().position(|x| !x.is_finite() || x.abs() > 100.0) {
+                return Err(ControlError::Checkpoint(format!(
+                    "field `controller.foot_placement`: gain {i} = {} is not a finite number \
+                     within +-100",
+                    g[i]
+                )));
+            }
+            fp.set_gains(gains);
         }
         Ok(())
     }

@@ -23,6 +23,7 @@ pub mod cpg;
 pub mod episode;
 pub mod error;
 pub mod figures;
+pub mod foot_placement;
 pub mod gait;
 pub mod guardian;
 pub mod guardians;

@@ -286,6 +286,78 @@ impl EnergyParams {
     }
 }
 
+/// Foot placement from the body's lean, a controller beyond the paper's (see
+/// `crate::foot_placement`); off when the section is absent.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct FootPlacementParams {
+    /// Whether it acts (off: the paper's architecture).
+    pub enabled: bool,
+    /// The gains before learning: [b, m; g_p, m/rad; g_d, m s/rad].
+    pub initial_gains: [f64; 3],
+    /// How far the episode search perturbs each gain per unit of its sigma, in the gains'
+    /// units.
+    pub search_scale: [f64; 3],
+    /// Largest |gain| the search may reach, per gain.
+    pub gain_limits: [f64; 3],
+    /// Largest change of the CPG's step-length input, m.
+    pub max_change_m: f64,
+    /// Time constant of the posture rate's low-pass filter, s.
+    pub rate_filter_s: f64,
+}
+
+impl Default for FootPlacementParams {
+    /// Off; when switched on, the shipped scenario's values.
+    fn default() -> Self {
+        FootPlacementParams {
+            enabled: false,
+            initial_gains: [0.0; 3],
+            search_scale: [0.01, 1.0, 0.05],
+            gain_limits: [0.1, 5.0, 0.5],
+            max_change_m: 0.15,
+            rate_filter_s: 0.05,
+        }
+    }
+}
+
+impl FootPlacementParams {
+    /// Whether the section is the default one (off): then it is not written.
+    pub fn is_default(&self) -> bool {
+        *self == FootPlacementParams::default()
+    }
+
+    /// Check this section's values.
+    pub(crate) fn validate(&self, c: &Check) -> Result<(), ScenarioError> {
+        let units = ["m", "m/rad", "m s/rad"];
+        for i in 0..3 {
+            c.positive(
+                &format!("gain_limits[{i}]"),
+                self.gain_limits[i],
+                100.0,
+                units[i],
+            )?;
+            let lim = self.gain_limits[i];
+            c.within(
+                &format!("initial_gains[{i}]"),
+                self.initial_gains[i],
+                -lim,
+                lim,
+                units[i],
+            )?;
+            c.within(
+                &format!("search_scale[{i}]"),
+                self.search_scale[i],
+                0.0,
+                1e3,
+                &format!("{} per unit of the search's sigma", units[i]),
+            )?;
+        }
+        c.positive("max_change_m", self.max_change_m, 0.4, "m")?;
+        c.positive("rate_filter_s", self.rate_filter_s, 10.0, "s")?;
+        Ok(())
+    }
+}
+
 /// The bang-bang posture controller added for the hardware (section 4.3).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -688,6 +760,9 @@ pub struct Scenario {
     pub energy: EnergyParams,
     /// The bang-bang posture controller of the hardware phase.
     pub bang_bang: BangBangParams,
+    /// Foot placement from the body's lean (beyond the paper; off when absent).
+    #[serde(default, skip_serializing_if = "FootPlacementParams::is_default")]
+    pub foot_placement: FootPlacementParams,
     /// Weights of the total critic.
     pub critic: CriticWeights,
     /// The actor, its exploration and its output stage.
@@ -796,6 +871,7 @@ impl Scenario {
         self.energy.validate(&top.at("energy"))?;
         self.bang_bang
             .validate(&top.at("bang_bang"), self.posture.clip_rad)?;
+        self.foot_placement.validate(&top.at("foot_placement"))?;
         if !self.any_guardian_or_learning() {
             return Err(top.error("posture.enabled", "every peripheral controller is switched off, or nothing can learn (every learning rate is 0): refused"));
         }

@@ -43,6 +43,7 @@
 
 use crate::cpg::Cpg;
 use crate::error::ControlError;
+use crate::foot_placement::FootPlacement;
 use crate::scenario::EpisodeSearchSettings;
 use biped_learn::{Exploration, GaussianUnit, Ssr, SsrParams};
 use serde::{Deserialize, Serialize};
@@ -51,6 +52,9 @@ use serde::{Deserialize, Serialize};
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 struct HalfPair {
     eps: Vec<f64>,
+    /// The perturbation of the foot placement gains, when that controller is on.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    foot_placement_eps: Option<[f64; 3]>,
     /// The first episode's reinforcement, once it has been walked.
     r_plus: Option<f64>,
 }
@@ -170,29 +174,58 @@ impl EpisodeSearch {
 
     /// Perturb the CPG for the next learning episode: a fresh draw, or the antithetic
     /// partner of the last one.
-    pub fn begin(&mut self, cpg: &mut Cpg) -> Result<(), ControlError> {
-        let eps = match &self.pair {
-            Some(half) if half.r_plus.is_some() => half.eps.iter().map(|e| -e).collect(),
+    /// With foot placement on, its gains are perturbed alongside, from its own stream.
+    pub fn begin(
+        &mut self,
+        cpg: &mut Cpg,
+        foot_placement: Option<&mut FootPlacement>,
+    ) -> Result<(), ControlError> {
+        let (eps, fp_eps) = match &self.pair {
+            Some(half) if half.r_plus.is_some() => (
+                half.eps.iter().map(|e| -e).collect(),
+                half.foot_placement_eps.map(|e| e.map(|x| -x)),
+            ),
             _ => {
                 let n = cpg.cmac.weights().len();
                 let mut eps = vec![0.0; n];
                 self.gaussian
                     .sample(&vec![0.0; n], self.ssr.sigma(), &mut eps)?;
+                // The foot placement's draw, if any, is added below.
                 self.pair = Some(HalfPair {
                     eps: eps.clone(),
+                    foot_placement_eps: None,
                     r_plus: None,
                 });
-                eps
+                (eps, None)
             }
         };
         cpg.set_perturbation(eps);
+        if let Some(fp) = foot_placement {
+            match fp_eps {
+                Some(e) => fp.set_perturbation(e),
+                None => {
+                    let e = fp.draw_perturbation(self.ssr.sigma())?;
+                    if let Some(half) = self.pair.as_mut() {
+                        half.foot_placement_eps = Some(e);
+                    }
+                }
+            }
+        }
         Ok(())
     }
 
     /// The episode walked with the perturbation set by `begin` earned `r`: remove the
     /// perturbation, and after the second of a pair, learn (eq. 1).
-    pub fn end(&mut self, cpg: &mut Cpg, r: f64) -> Result<(), ControlError> {
+    pub fn end(
+        &mut self,
+        cpg: &mut Cpg,
+        mut foot_placement: Option<&mut FootPlacement>,
+        r: f64,
+    ) -> Result<(), ControlError> {
         cpg.clear_perturbation();
+        if let Some(fp) = foot_placement.as_deref_mut() {
+            fp.clear_perturbation();
+        }
         let Some(half) = self.pair.as_mut() else {
             return Ok(());
         };
@@ -219,6 +252,9 @@ impl EpisodeSearch {
                     }
                 }
                 cpg.cmac.set_weights(&w)?;
+                if let (Some(fp), Some(e)) = (foot_placement, &half.foot_placement_eps) {
+                    fp.learn(gain, e);
+                }
                 self.pair = None;
                 self.pairs += 1;
             }
@@ -227,8 +263,11 @@ impl EpisodeSearch {
     }
 
     /// Forget a pair half-walked (an interrupted episode): the next episode draws afresh.
-    pub fn abandon(&mut self, cpg: &mut Cpg) {
+    pub fn abandon(&mut self, cpg: &mut Cpg, foot_placement: Option<&mut FootPlacement>) {
         cpg.clear_perturbation();
+        if let Some(fp) = foot_placement {
+            fp.clear_perturbation();
+        }
         self.pair = None;
     }
 }
@@ -260,6 +299,7 @@ pub fn sensed_cost_of_transport(energy_j: f64, robot_weight_n: f64, odometry_m: 
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::foot_placement::FootPlacement;
     use crate::scenario::{CmacSize, PhaseShifts};
 
     fn cpg() -> Cpg {
@@ -298,21 +338,21 @@ mod tests {
         let mut search = EpisodeSearch::new(&settings, 3).unwrap();
         let mut c = cpg();
         let w0 = c.cmac.weights().to_vec();
-        search.begin(&mut c).unwrap();
+        search.begin(&mut c, None).unwrap();
         let out_plus = c.output(0.3, 1.0, 0.1).unwrap();
-        search.end(&mut c, 1.0).unwrap();
+        search.end(&mut c, None, 1.0).unwrap();
         assert_eq!(
             c.cmac.weights(),
             &w0[..],
             "nothing learned after half a pair"
         );
-        search.begin(&mut c).unwrap();
+        search.begin(&mut c, None).unwrap();
         let out_minus = c.output(0.3, 1.0, 0.1).unwrap();
         for j in 0..6 {
             assert!((out_plus[j] + out_minus[j]).abs() < 1e-12, "antithetic");
             assert!(out_plus[j] != 0.0);
         }
-        search.end(&mut c, -1.0).unwrap();
+        search.end(&mut c, None, -1.0).unwrap();
         assert_eq!(search.pairs, 1);
         // The +eps side was better: the weights moved towards it.
         assert!(c.cmac.weights().iter().zip(&w0).any(|(a, b)| a != b));
@@ -322,6 +362,47 @@ mod tests {
         }
         // And the perturbation is gone between episodes.
         assert_eq!(c.peek(0.3, 1.0, 0.1).unwrap(), now);
+    }
+
+    #[test]
+    fn foot_placement_gains_are_searched_in_the_same_pairs_from_their_own_stream() {
+        use crate::scenario::FootPlacementParams;
+        let settings = EpisodeSearchSettings {
+            k: 0.01,
+            sigma_init: 1.0,
+            alpha: 1.0,
+            ..EpisodeSearchSettings::default()
+        };
+        let fp_params = FootPlacementParams {
+            enabled: true,
+            ..FootPlacementParams::default()
+        };
+        let (mut with, mut without) = (
+            EpisodeSearch::new(&settings, 3).unwrap(),
+            EpisodeSearch::new(&settings, 3).unwrap(),
+        );
+        let (mut c1, mut c2) = (cpg(), cpg());
+        let mut fp = FootPlacement::new(&fp_params, 3);
+        with.begin(&mut c1, Some(&mut fp)).unwrap();
+        without.begin(&mut c2, None).unwrap();
+        // The CPG walks the same perturbation with the controller on as without it.
+        assert_eq!(
+            c1.peek(0.3, 1.0, 0.1).unwrap(),
+            c2.peek(0.3, 1.0, 0.1).unwrap()
+        );
+        fp.begin_episode();
+        let plus = fp.step_length_change_m(-0.1, 0.01);
+        assert!(plus != 0.0, "the gains are perturbed");
+        with.end(&mut c1, Some(&mut fp), 1.0).unwrap();
+        with.begin(&mut c1, Some(&mut fp)).unwrap();
+        fp.begin_episode();
+        let minus = fp.step_length_change_m(-0.1, 0.01);
+        assert!((plus + minus).abs() < 1e-12, "antithetic: {plus} {minus}");
+        with.end(&mut c1, Some(&mut fp), -1.0).unwrap();
+        // The +eps side was better: the learned gains now move the step the +eps way.
+        fp.begin_episode();
+        let learned = fp.step_length_change_m(-0.1, 0.01);
+        assert!(learned * plus > 0.0, "{learned} vs {plus}");
     }
 
     #[test]
@@ -337,8 +418,8 @@ mod tests {
         let mut c = cpg();
         let walk_pair = |search: &mut EpisodeSearch, c: &mut Cpg| {
             for r in [1.0, -1.0] {
-                search.begin(c).unwrap();
-                search.end(c, r).unwrap();
+                search.begin(c, None).unwrap();
+                search.end(c, None, r).unwrap();
             }
         };
         // Before any confirmation the search is not bounded.
