@@ -480,7 +480,11 @@ impl Controller {
         let mut ctx = self.context(*sensors, time_s, phase, step_length_m, energy_j);
         self.judge_and_learn(&ctx, None)?;
         let step_length_change_m = match &mut self.foot_placement {
-            Some(fp) => fp.step_length_change_m(sensors.posture_rad, self.control_period_s),
+            Some(fp) => fp.step_length_change_m(
+                sensors.posture_rad,
+                self.control_period_s,
+                self.mode.cpg_learns,
+            ),
             None => 0.0,
         };
         ctx.cpg_rad =
@@ -628,6 +632,7 @@ impl Controller {
         // leaves its initial gains.
         if let (Some(fp), Some(gains)) = (&mut self.foot_placement, state.foot_placement) {
             let g = gains.to_array();
+            let g = [g[0], g[1], g[2], gains.posture_reference_rad];
             if let Some(i) = g.iter().position(|x| !x.is_finite() || x.abs() > 100.0) {
                 return Err(ControlError::Checkpoint(format!(
                     "field `controller.foot_placement`: gain {i} = {} is not a finite number \

@@ -34,7 +34,7 @@ use biped_learn::GaussianUnit;
 use serde::{Deserialize, Serialize};
 
 /// The controller's learned state: its gains (saved in checkpoints).
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, Default, PartialEq, Serialize, Deserialize)]
 pub struct FootPlacementGains {
     /// b: a constant change of the step length, m.
     pub offset_m: f64,
@@ -42,6 +42,10 @@ pub struct FootPlacementGains {
     pub posture_m_per_rad: f64,
     /// g_d: step length per rad/s of posture rate, m s/rad.
     pub rate_m_s_per_rad: f64,
+    /// p_0: the posture the walk leans at, rad, learned as the mean of the postures read while
+    /// learning; the law acts on `p - p_0`.
+    #[serde(default)]
+    pub posture_reference_rad: f64,
 }
 
 impl FootPlacementGains {
@@ -50,12 +54,13 @@ impl FootPlacementGains {
         [self.offset_m, self.posture_m_per_rad, self.rate_m_s_per_rad]
     }
 
-    /// Gains from a vector in that order.
-    pub fn from_array(a: [f64; 3]) -> Self {
+    /// These gains with the searched ones replaced by a vector in that order.
+    pub fn with_array(self, a: [f64; 3]) -> Self {
         FootPlacementGains {
             offset_m: a[0],
             posture_m_per_rad: a[1],
             rate_m_s_per_rad: a[2],
+            ..self
         }
     }
 }
@@ -79,7 +84,7 @@ impl FootPlacement {
     pub fn new(params: &FootPlacementParams, seed: u64) -> Self {
         FootPlacement {
             params: params.clone(),
-            gains: FootPlacementGains::from_array(params.initial_gains),
+            gains: FootPlacementGains::default().with_array(params.initial_gains),
             perturbation: [0.0; 3],
             gaussian: GaussianUnit::new(seed ^ 0xF007_F007),
             previous_posture_rad: None,
@@ -106,8 +111,13 @@ impl FootPlacement {
     }
 
     /// The change of the CPG's step-length input at this posture, m; `dt_s` is the control
-    /// period.
-    pub fn step_length_change_m(&mut self, posture_rad: f64, dt_s: f64) -> f64 {
+    /// period. While `learning`, the posture reference takes an LMS step towards the posture
+    /// (rate `reference_rate` a period).
+    pub fn step_length_change_m(&mut self, posture_rad: f64, dt_s: f64, learning: bool) -> f64 {
+        if learning {
+            let p0 = &mut self.gains.posture_reference_rad;
+            *p0 += self.params.reference_rate * (posture_rad - *p0);
+        }
         if let Some(previous) = self.previous_posture_rad {
             let raw = (posture_rad - previous) / dt_s;
             let blend = dt_s / (self.params.rate_filter_s + dt_s);
@@ -115,7 +125,8 @@ impl FootPlacement {
         }
         self.previous_posture_rad = Some(posture_rad);
         let g = self.walked_gains();
-        let change = g[0] - g[1] * posture_rad - g[2] * self.rate_rad_s;
+        let lean = posture_rad - self.gains.posture_reference_rad;
+        let change = g[0] - g[1] * lean - g[2] * self.rate_rad_s;
         let m = self.params.max_change_m;
         self.last_change_m = change.clamp(-m, m);
         self.last_change_m
@@ -157,7 +168,7 @@ impl FootPlacement {
     pub fn learn(&mut self, gain: f64, eps: &[f64; 3]) {
         let g = self.gains.to_array();
         let lim = self.params.gain_limits;
-        self.gains = FootPlacementGains::from_array(std::array::from_fn(|i| {
+        self.gains = self.gains.with_array(std::array::from_fn(|i| {
             (g[i] + gain * eps[i]).clamp(-lim[i], lim[i])
         }));
     }
@@ -179,13 +190,13 @@ mod tests {
     fn leaning_forward_lengthens_the_step_and_the_change_is_bounded() {
         let mut fp = FootPlacement::new(&params(), 1);
         fp.begin_episode();
-        let forward = fp.step_length_change_m(-0.05, 0.01);
+        let forward = fp.step_length_change_m(-0.05, 0.01, false);
         assert!((forward - 0.05).abs() < 1e-12, "{forward}");
         fp.begin_episode();
-        let back = fp.step_length_change_m(0.05, 0.01);
+        let back = fp.step_length_change_m(0.05, 0.01, false);
         assert!((back + 0.05).abs() < 1e-12);
         fp.begin_episode();
-        let far = fp.step_length_change_m(-1.0, 0.01);
+        let far = fp.step_length_change_m(-1.0, 0.01, false);
         assert_eq!(far, fp.params.max_change_m);
         assert_eq!(fp.last_change_m(), far);
     }
@@ -198,11 +209,15 @@ mod tests {
         };
         let mut fp = FootPlacement::new(&p, 1);
         fp.begin_episode();
-        assert_eq!(fp.step_length_change_m(0.0, 0.01), 0.0, "no rate yet");
+        assert_eq!(
+            fp.step_length_change_m(0.0, 0.01, false),
+            0.0,
+            "no rate yet"
+        );
         // Tipping forward at 1 rad/s: the filtered rate grows towards -1 and the step with it.
         let mut last = 0.0;
         for k in 1..50 {
-            let change = fp.step_length_change_m(-0.01 * k as f64, 0.01);
+            let change = fp.step_length_change_m(-0.01 * k as f64, 0.01, false);
             assert!(change > last - 1e-12);
             last = change;
         }
@@ -215,7 +230,7 @@ mod tests {
         let eps = fp.draw_perturbation(1.0).unwrap();
         assert!(eps.iter().all(|e| e.is_finite()));
         fp.begin_episode();
-        let walked = fp.step_length_change_m(-0.05, 0.01);
+        let walked = fp.step_length_change_m(-0.05, 0.01, false);
         let expected = eps[0] + (1.0 + eps[1]) * 0.05;
         assert!((walked - expected).abs() < 1e-12);
         fp.clear_perturbation();
@@ -228,5 +243,24 @@ mod tests {
         assert_eq!(fp.gains().to_array(), [0.02, 2.0, 0.0]);
         fp.learn(1e6, &[1.0, 1.0, 1.0]);
         assert_eq!(fp.gains().to_array(), fp.params.gain_limits);
+    }
+
+    #[test]
+    fn the_posture_reference_is_learned_as_the_mean_lean_and_frozen_otherwise() {
+        let p = FootPlacementParams {
+            reference_rate: 0.1,
+            ..params()
+        };
+        let mut fp = FootPlacement::new(&p, 1);
+        fp.begin_episode();
+        for _ in 0..200 {
+            fp.step_length_change_m(-0.08, 0.01, true);
+        }
+        let p0 = fp.gains().posture_reference_rad;
+        assert!((p0 + 0.08).abs() < 1e-6, "{p0}");
+        // At the learned lean the step is the commanded one; frozen, the reference stays.
+        assert!(fp.step_length_change_m(-0.08, 0.01, false).abs() < 1e-6);
+        fp.step_length_change_m(0.0, 0.01, false);
+        assert_eq!(fp.gains().posture_reference_rad, p0);
     }
 }

@@ -304,6 +304,10 @@ pub struct FootPlacementParams {
     pub max_change_m: f64,
     /// Time constant of the posture rate's low-pass filter, s.
     pub rate_filter_s: f64,
+    /// The LMS rate, a control period, of the posture reference `p_0` while learning (0: the
+    /// reference stays 0).
+    #[serde(default)]
+    pub reference_rate: f64,
 }
 
 impl Default for FootPlacementParams {
@@ -316,6 +320,7 @@ impl Default for FootPlacementParams {
             gain_limits: [0.1, 5.0, 0.5],
             max_change_m: 0.15,
             rate_filter_s: 0.05,
+            reference_rate: 0.0,
         }
     }
 }
@@ -354,6 +359,13 @@ impl FootPlacementParams {
         }
         c.positive("max_change_m", self.max_change_m, 0.4, "m")?;
         c.positive("rate_filter_s", self.rate_filter_s, 10.0, "s")?;
+        c.within(
+            "reference_rate",
+            self.reference_rate,
+            0.0,
+            1.0,
+            "a control period",
+        )?;
         Ok(())
     }
 }

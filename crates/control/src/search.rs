@@ -391,17 +391,17 @@ mod tests {
             c2.peek(0.3, 1.0, 0.1).unwrap()
         );
         fp.begin_episode();
-        let plus = fp.step_length_change_m(-0.1, 0.01);
+        let plus = fp.step_length_change_m(-0.1, 0.01, false);
         assert!(plus != 0.0, "the gains are perturbed");
         with.end(&mut c1, Some(&mut fp), 1.0).unwrap();
         with.begin(&mut c1, Some(&mut fp)).unwrap();
         fp.begin_episode();
-        let minus = fp.step_length_change_m(-0.1, 0.01);
+        let minus = fp.step_length_change_m(-0.1, 0.01, false);
         assert!((plus + minus).abs() < 1e-12, "antithetic: {plus} {minus}");
         with.end(&mut c1, Some(&mut fp), -1.0).unwrap();
         // The +eps side was better: the learned gains now move the step the +eps way.
         fp.begin_episode();
-        let learned = fp.step_length_change_m(-0.1, 0.01);
+        let learned = fp.step_length_change_m(-0.1, 0.01, false);
         assert!(learned * plus > 0.0, "{learned} vs {plus}");
     }
 
