@@ -84,6 +84,33 @@ pub struct Common {
     pub force: bool,
 }
 
+/// Where learning starts from (`learn --sim`, `figures`, `bench`, `ablate`): what pre-training
+/// trains first.
+#[derive(Args, Debug, Clone, Default)]
+pub struct PretrainFlag {
+    /// What pre-training (section 4.1) trains before learning starts: `all` (the CPG, the
+    /// posture CMAC with its teachers, and the critics), `cpg` (the CPG only, the paper's
+    /// start of Figure 13, section 4.3: the guardians' action CMACs and the critics start at
+    /// zero and learn online) or `none` (nothing; every CMAC at zero). Overrides the
+    /// scenario's `pretrain.scope`, which scenario.json records [default: the scenario's,
+    /// `all` in the shipped ones].
+    #[arg(long, value_name = "SCOPE", value_parser = parse_pretrain_scope)]
+    pub pretrain: Option<biped_control::scenario::PretrainScope>,
+}
+
+impl PretrainFlag {
+    /// Set the scenario's `pretrain.scope` if the flag was given.
+    pub fn apply(&self, scenario: &mut biped_control::Scenario) {
+        if let Some(scope) = self.pretrain {
+            scenario.pretrain.scope = scope;
+        }
+    }
+}
+
+fn parse_pretrain_scope(s: &str) -> Result<biped_control::scenario::PretrainScope, String> {
+    s.parse()
+}
+
 /// The world the robot walks in, overriding the scenario's `sim.world` (commands that run the
 /// simulator for one walk: `sim`, `eval`).
 #[derive(Args, Debug, Clone, Default)]
@@ -187,6 +214,8 @@ pub struct LearnArgs {
     /// Start from this checkpoint instead of pre-training.
     #[arg(long, value_name = "CHECKPOINT")]
     pub from: Option<PathBuf>,
+    #[command(flatten)]
+    pub start: PretrainFlag,
     /// Stop after this many simulated hours of walking (default: the scenario's limit).
     #[arg(long, value_name = "H", value_parser = parse_hours, allow_negative_numbers = true, conflicts_with = "hw")]
     pub max_sim_hours: Option<f64>,
@@ -258,6 +287,8 @@ pub struct FiguresArgs {
     pub only: Option<Vec<u32>>,
     #[command(flatten)]
     pub common: Common,
+    #[command(flatten)]
+    pub start: PretrainFlag,
 }
 
 #[derive(Args, Debug)]
@@ -282,6 +313,8 @@ pub struct EmulateArgs {
 /// of the finished controller they measure.
 #[derive(Args, Debug, Clone)]
 pub struct OutcomeArgs {
+    #[command(flatten)]
+    pub start: PretrainFlag,
     /// After the first confirmed walk, keep learning this many simulated hours, then confirm
     /// again (sets the scenario's `learning.continue_sim_hours`).
     #[arg(long, value_name = "H", value_parser = parse_hours, allow_negative_numbers = true)]

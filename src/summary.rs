@@ -357,8 +357,10 @@ pub struct PretrainSummary {
     pub seed: u64,
     /// Wall time of the pre-training, s.
     pub wall_seconds: f64,
-    /// The CPG's RMS error on held-out (S, T) points, rad.
-    pub cpg_rms_error_rad: f64,
+    /// The CPG's RMS error on held-out (S, T) points, rad; absent when the CPG was not
+    /// pre-trained (`pretrain.scope` = `none`).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub cpg_rms_error_rad: Option<f64>,
     /// What each phase did.
     pub phases: PretrainPhases,
     /// Whether a signal stopped the run (`false` here: an interrupted pre-training writes
@@ -369,9 +371,11 @@ pub struct PretrainSummary {
 /// The phases of pre-training, in `PretrainSummary`.
 #[derive(Debug, Clone, Serialize)]
 pub struct PretrainPhases {
-    /// The CPG's LMS phase.
-    pub cpg: CpgPhase,
-    /// The posture CMAC's phase (`final_error` its `mean_abs_posture_rad`, rad).
+    /// The CPG's LMS phase; absent when it did not run (`pretrain.scope` = `none`).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub cpg: Option<CpgPhase>,
+    /// The posture CMAC's phase (`final_error` its `mean_abs_posture_rad`, rad; zero counts
+    /// when it did not run, as with `pretrain.scope` = `cpg` or `none`).
     pub posture: PhaseReport,
     /// The critics' phase (`final_error` its `mean_abs_td_error`).
     pub critics: PhaseReport,

@@ -794,6 +794,120 @@ fn a_hardware_flag_given_to_learn_sim_gets_only_its_own_hint() {
     }
 }
 
+/// `--pretrain all|cpg|none` (section 4.1's phases, or section 4.3's start from the CPG
+/// alone) is taken by every command that pre-trains, overrides the scenario's
+/// `pretrain.scope`, is recorded in `scenario.json`, and a bad value, as flag or field, is
+/// refused in one line naming it, before anything is written.
+#[test]
+fn pretrain_scope_as_flag_and_field_recorded_and_bad_values_refused() {
+    let dir = scratch("pretrain-scope");
+    let bad_field = edited_scenario(&dir, "half.json", |v| {
+        v["pretrain"]["scope"] = "half".into()
+    });
+    let bad_field = bad_field.display().to_string();
+    let refused: Vec<(Vec<&str>, &str)> = vec![
+        (vec!["learn", "--sim", "--pretrain", "half"], "--pretrain"),
+        (
+            vec!["bench", "--seeds", "1", "--pretrain", "CPG"],
+            "--pretrain",
+        ),
+        (
+            vec!["ablate", "--seeds", "1", "--pretrain", ""],
+            "--pretrain",
+        ),
+        (
+            vec!["figures", "--only", "25", "--pretrain", "no"],
+            "--pretrain",
+        ),
+        (
+            vec!["learn", "--sim", "--scenario", &bad_field],
+            "pretrain.scope",
+        ),
+        (
+            vec!["learn", "--sim", "--from", "x.json", "--pretrain", "cpg"],
+            "--pretrain cpg does nothing with --from",
+        ),
+    ];
+    for (args, named) in refused {
+        let mut all = args.clone();
+        all.extend(["--out", "refused"]);
+        let o = run(&dir, &all);
+        assert_eq!(o.status.code(), Some(2), "{args:?}: {}", stderr(&o));
+        let err = stderr(&o);
+        assert!(err.contains(named), "{args:?} names {named}: {err}");
+        let first = err.lines().next().unwrap_or_default();
+        assert!(
+            first.contains(named),
+            "{args:?}: said in its first line: {err}"
+        );
+        assert!(
+            files(&dir.join("refused")).is_empty(),
+            "{args:?}: nothing written"
+        );
+    }
+    // The flag overrides the scenario's field, and scenario.json records what ran.
+    let cpg_field = edited_scenario(&dir, "cpg.json", |v| v["pretrain"]["scope"] = "cpg".into());
+    let o = run(
+        &dir,
+        &[
+            "learn",
+            "--sim",
+            "--scenario",
+            &cpg_field.display().to_string(),
+            "--pretrain",
+            "none",
+            "--max-sim-hours",
+            "0.01",
+            "--out",
+            "none",
+        ],
+    );
+    assert_eq!(o.status.code(), Some(1), "nothing pre-trained: not learned");
+    assert_eq!(
+        json(&dir.join("none/scenario.json"))["pretrain"]["scope"],
+        "none"
+    );
+    let checkpoint = json(&dir.join("none/checkpoint.json"));
+    assert_eq!(checkpoint["pretrain"]["scope"], "none");
+    assert!(checkpoint["pretrain"].get("cpg").is_none(), "no CPG phase");
+    // The field alone, and the flag on a command that runs no learning.
+    let o = run(
+        &dir,
+        &[
+            "figures",
+            "--only",
+            "25",
+            "--scenario",
+            &cpg_field.display().to_string(),
+            "--out",
+            "f",
+        ],
+    );
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert_eq!(
+        json(&dir.join("f/scenario.json"))["pretrain"]["scope"],
+        "cpg"
+    );
+    let o = run(
+        &dir,
+        &["figures", "--only", "25", "--pretrain", "cpg", "--out", "g"],
+    );
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert_eq!(
+        json(&dir.join("g/scenario.json"))["pretrain"]["scope"],
+        "cpg"
+    );
+    // The default, `all`, is left out of what a run writes (it reads back as `all`).
+    let o = run(
+        &dir,
+        &["figures", "--only", "25", "--pretrain", "all", "--out", "h"],
+    );
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(json(&dir.join("h/scenario.json"))["pretrain"]
+        .get("scope")
+        .is_none());
+}
+
 /// An interrupted robustness grid says so: `interrupted` in its summary and its table, and a
 /// pass fraction of the finished cases only.
 #[test]

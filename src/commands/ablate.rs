@@ -3,12 +3,17 @@
 //! seeds, and a table gives, per run, whether it learned, the simulated hours and wall time
 //! it took, its episodes and its longest walk.
 //!
-//! Variants: `paper` (the scenario as given); `no_guardian_pretraining` (the posture CMAC
-//! and the critics start untrained; the CPG is still pre-trained on the ideal gait, as in
-//! the paper's Figure 13 experiment); `no_cpg_pretraining` (the CPG starts from zero: no gait
-//! at all); `no_posture`, `no_height`, `no_step`, `no_energy` (one guardian switched off);
-//! `srv` (SRV instead of SSR); `reinforcement_only` (the CPG learns from the guardians only
-//! through eq. (1), not also by supervised LMS); `no_reinforcement` (eq. (1) and the search
+//! Variants: `paper` (the scenario as given, pre-trained as its `pretrain.scope` or
+//! `--pretrain` says); `no_guardian_pretraining` (`pretrain.scope = cpg` from a base of `all`:
+//! the posture CMAC and the critics start untrained; the CPG is still pre-trained on the
+//! ideal gait, as in the paper's Figure 13 experiment; from a base of `cpg` or `none`, the
+//! base itself); `no_cpg_pretraining` (`pretrain.scope = none`: nothing is pre-trained, the
+//! CPG starts from zero, no gait at all); `no_posture`, `no_height`, `no_step`, `no_energy`
+//! (one guardian switched off); `srv` (SRV instead of SSR); `reinforcement_only` (the CPG
+//! learns from the guardians only through its eq. (1), not also by supervised LMS: under the
+//! per-period strategy, `actor.search = step`; under the episode search the CPG has no
+//! per-period eq. (1), so there it does not learn the guardians' corrections at all, see
+//! `biped_control::controller`); `no_reinforcement` (eq. (1) and the search
 //! off: no exploration, no reinforcement update of the CPG or of a guardian, so the CPG
 //! changes only by the supervised copy of the guardians' corrections; the critics still learn,
 //! with nothing to act on); `no_trust_region` (the episode search's moves after a confirmation
@@ -32,7 +37,7 @@ use crate::output::OutDir;
 use crate::stats::{self, PairedComparison};
 use crate::sweep::{self, Plan};
 use anyhow::{bail, Result};
-use biped_control::scenario::{ExplorationKind, GuardianLearning, SearchScope};
+use biped_control::scenario::{ExplorationKind, GuardianLearning, PretrainScope, SearchScope};
 use biped_control::Scenario;
 use serde::{Deserialize, Serialize};
 use std::process::ExitCode;
@@ -54,16 +59,18 @@ pub const VARIANTS: [&str; 13] = [
 ];
 
 /// The scenario of a variant, or an error for an unknown name.
-pub fn variant(base: &Scenario, name: &str) -> Result<(Scenario, bool)> {
+pub fn variant(base: &Scenario, name: &str) -> Result<Scenario> {
     let mut s = base.clone();
-    let mut pretrain_cpg = true;
     match name {
         "paper" => {}
+        // From a base that pre-trains everything, the CPG only; a base that starts from the
+        // CPG alone or from nothing already leaves the guardians and critics untrained.
         "no_guardian_pretraining" => {
-            s.pretrain.posture_sim_s = 0.0;
-            s.pretrain.critic_sim_s = 0.0;
+            if s.pretrain.scope == PretrainScope::All {
+                s.pretrain.scope = PretrainScope::Cpg;
+            }
         }
-        "no_cpg_pretraining" => pretrain_cpg = false,
+        "no_cpg_pretraining" => s.pretrain.scope = PretrainScope::Nothing,
         "no_posture" => s.posture.enabled = false,
         "no_height" => s.height.enabled = false,
         "no_step" => s.step.enabled = false,
@@ -110,7 +117,7 @@ pub fn variant(base: &Scenario, name: &str) -> Result<(Scenario, bool)> {
         s.critic.step *= scale;
     }
     s.validate(&format!("variant {name} of {}", base.name))?;
-    Ok((s, pretrain_cpg))
+    Ok(s)
 }
 
 /// The sweep: every variant of the scenario, each with every seed.
@@ -171,11 +178,10 @@ impl Plan for AblatePlan {
     fn run(&self, job: usize) -> Result<RunResult> {
         let name = &self.variants[job / self.seeds.len()];
         let seed = self.seeds[job % self.seeds.len()];
-        let (scenario, pretrain_cpg) = variant(&self.base, name)?;
+        let scenario = variant(&self.base, name)?;
         learn_once(
             name,
             &scenario,
-            pretrain_cpg,
             seed,
             self.max_sim_hours,
             self.robustness_episodes,
@@ -323,6 +329,7 @@ pub fn run(args: AblateArgs, quiet: bool) -> Result<ExitCode> {
     if let Some(h) = args.outcome.continue_sim_hours {
         base.learning.continue_sim_hours = h;
     }
+    args.outcome.start.apply(&mut base);
     let max_h = args.max_sim_hours.unwrap_or(base.learning.max_sim_hours);
     let plan = AblatePlan::new(
         base,
@@ -354,8 +361,13 @@ mod tests {
     fn every_variant_of_the_paper_scenario_is_valid_and_keeps_the_minor_critics_under_5_percent() {
         let base = Scenario::paper();
         for name in VARIANTS {
-            let (s, pretrain_cpg) = variant(&base, name).unwrap();
-            assert_eq!(pretrain_cpg, name != "no_cpg_pretraining");
+            let s = variant(&base, name).unwrap();
+            let scope = match name {
+                "no_guardian_pretraining" => PretrainScope::Cpg,
+                "no_cpg_pretraining" => PretrainScope::Nothing,
+                _ => PretrainScope::All,
+            };
+            assert_eq!(s.pretrain.scope, scope, "{name}");
             let minor = if s.energy.enabled {
                 s.critic.energy
             } else {
@@ -371,7 +383,7 @@ mod tests {
         let mut base = Scenario::paper();
         base.posture.alpha = 0.3;
         base.height.alpha = 0.3;
-        let (s, _) = variant(&base, "no_guardian_reinforcement").unwrap();
+        let s = variant(&base, "no_guardian_reinforcement").unwrap();
         assert_eq!((s.posture.alpha, s.height.alpha), (0.0, 0.0));
         let mut back = s.clone();
         back.posture.alpha = 0.3;

@@ -45,7 +45,6 @@ impl Plan for BenchPlan {
         learn_once(
             &s.name,
             s,
-            true,
             self.seeds[job],
             s.learning.max_sim_hours,
             self.robustness_episodes,
@@ -127,6 +126,7 @@ pub fn run(args: BenchArgs, quiet: bool) -> Result<ExitCode> {
     if let Some(h) = args.outcome.continue_sim_hours {
         scenario.learning.continue_sim_hours = h;
     }
+    args.outcome.start.apply(&mut scenario);
     let plan = BenchPlan {
         scenario,
         seed,

@@ -128,7 +128,8 @@ fn wanted(only: &Option<Vec<u32>>) -> Result<Vec<u32>> {
 /// `biped figures`.
 pub fn run(args: FiguresArgs, quiet: bool) -> Result<ExitCode> {
     let wanted = wanted(&args.only)?;
-    let (scenario, seed) = scenario_and_seed(&args.common)?;
+    let (mut scenario, seed) = scenario_and_seed(&args.common)?;
+    args.start.apply(&mut scenario);
     let out = super::shared::prepare_run_dir(&args.common, "figures", &scenario, seed, &[])?;
     let want = |range: &[u32]| wanted.iter().any(|n| range.contains(n));
     let need_eval = want(&[15, 16, 17, 18, 19, 20, 21, 22, 23]);
@@ -508,7 +509,7 @@ fn walk_figures(learned: &Checkpoint, pretrained: &Checkpoint) -> Result<Vec<Mad
     }
     let mut cpg = Controller::new(&pretrained.scenario, pretrained.seed)?;
     cpg.load(&pretrained.controller)?;
-    for (name, table, spec) in learned_command_figures(scenario, &records, Some(&cpg.cpg))? {
+    for (name, table, spec) in learned_command_figures(scenario, &records, Some(cpg.cpg()))? {
         let number: u32 = name.trim_start_matches("fig").parse()?;
         let ours = command_words(number, &table);
         made.push(Made::new(number, table, spec, ours));

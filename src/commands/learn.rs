@@ -46,6 +46,7 @@ pub fn run(args: LearnArgs, quiet: bool) -> Result<ExitCode> {
     if let Some(h) = args.continue_sim_hours {
         scenario.learning.continue_sim_hours = h;
     }
+    args.start.apply(&mut scenario);
     let inputs: Vec<&std::path::Path> = args.from.as_deref().into_iter().collect();
     let out = super::shared::prepare_run_dir(&args.common, "learn", &scenario, seed, &inputs)?;
 
@@ -89,8 +90,15 @@ pub fn run(args: LearnArgs, quiet: bool) -> Result<ExitCode> {
     })
 }
 
-/// The flags that only `learn --hw` uses are refused with `--sim`, not ignored.
+/// The flags that only `learn --hw` uses are refused with `--sim`, not ignored; so is
+/// `--pretrain` with `--from`, which starts from a checkpoint instead of pre-training.
 fn refuse_hardware_flags(args: &LearnArgs) -> Result<()> {
+    if let (Some(scope), Some(from)) = (args.start.pretrain, &args.from) {
+        bail!(
+            "--pretrain {scope} does nothing with --from {}: a run from a checkpoint is not pre-trained (its scenario records the pre-training it had, `pretrain.scope`)",
+            from.display()
+        );
+    }
     for (given, flag) in [
         (args.max_hours.is_some(), "--max-hours"),
         (args.auto_reset, "--auto-reset"),

@@ -83,6 +83,9 @@ pub fn run(args: LearnArgs, quiet: bool) -> Result<ExitCode> {
     let Some(from) = &args.from else {
         bail!("--hw needs --from CHECKPOINT: the robot learns from a controller trained in simulation (section 4.3)");
     };
+    if let Some(scope) = args.start.pretrain {
+        bail!("--pretrain {scope} is for learning in simulation (--sim): --hw starts from --from's checkpoint, which is not pre-trained again");
+    }
     let checkpoint = load_checkpoint(from)?;
     let scenario = hardware_scenario(&checkpoint, from, args.common.scenario.as_deref())?;
     let seed = args.common.seed.unwrap_or(checkpoint.seed);

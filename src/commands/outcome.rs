@@ -63,12 +63,11 @@ pub struct RunResult {
     pub robustness_wall_seconds: f64,
 }
 
-/// Pre-train (unless told not to pre-train the CPG), learn, and walk the result frozen:
+/// Pre-train (what `pretrain.scope` says), learn, and walk the result frozen:
 /// `robustness_episodes` walks a case on the robustness grid (0: no grid).
 pub fn learn_once(
     name: &str,
     scenario: &Scenario,
-    pretrain_cpg: bool,
     seed: u64,
     max_sim_hours: f64,
     robustness_episodes: u64,
@@ -78,10 +77,8 @@ pub fn learn_once(
     // A signal stops the run at the next control period (the caller keeps the finished runs).
     let mut sim = Stoppable::new(sim, crate::signal::flag());
     let mut controller = Controller::new(scenario, seed)?;
-    if pretrain_cpg {
-        let (state, _) = pretrain(scenario, &mut sim, seed, &mut |_, _| {})?;
-        controller.load(&state)?;
-    }
+    let (state, _) = pretrain(scenario, &mut sim, seed, &mut |_, _| {})?;
+    controller.load(&state)?;
     let pretrain_wall = started.elapsed().as_secs_f64();
     let mut progress = Progress::default();
     learning::learn(

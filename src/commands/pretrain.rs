@@ -12,6 +12,7 @@ use crate::summary::{self, CpgPhase, PretrainPhases, PretrainSummary};
 use anyhow::Result;
 use biped_control::checkpoint::Checkpoint;
 use biped_control::pretrain::PretrainReport;
+use biped_control::scenario::PretrainScope;
 use biped_control::Scenario;
 use std::process::ExitCode;
 use std::time::Instant;
@@ -28,11 +29,22 @@ pub fn run(args: PretrainArgs, quiet: bool) -> Result<ExitCode> {
     out.json("checkpoint.json", &checkpoint)?;
     summary::write(&out, &pretrain_summary(&report, wall, seed))?;
     write_gait_figures(&out, &scenario, &checkpoint, "pretrained")?;
-    eprintln!(
-        "pre-trained in {wall:.1} s: CPG RMS error {:.4} rad on held-out (S, T); {}",
-        report.cpg.held_out_rms_error_rad,
-        out.outputs_in()
-    );
+    match (&report.cpg, report.scope) {
+        (Some(cpg), PretrainScope::All) => eprintln!(
+            "pre-trained in {wall:.1} s: CPG RMS error {:.4} rad on held-out (S, T); {}",
+            cpg.held_out_rms_error_rad,
+            out.outputs_in()
+        ),
+        (Some(cpg), scope) => eprintln!(
+            "pre-trained the CPG only (pretrain.scope = {scope}) in {wall:.1} s: CPG RMS error {:.4} rad on held-out (S, T); {}",
+            cpg.held_out_rms_error_rad,
+            out.outputs_in()
+        ),
+        (None, scope) => eprintln!(
+            "nothing pre-trained (pretrain.scope = {scope}): the checkpoint holds the untrained architecture; {}",
+            out.outputs_in()
+        ),
+    }
     Ok(ExitCode::SUCCESS)
 }
 
@@ -42,15 +54,15 @@ fn pretrain_summary(report: &PretrainReport, wall_seconds: f64, seed: u64) -> Pr
         command: "pretrain",
         seed,
         wall_seconds,
-        cpg_rms_error_rad: report.cpg.held_out_rms_error_rad,
+        cpg_rms_error_rad: report.cpg.as_ref().map(|c| c.held_out_rms_error_rad),
         phases: PretrainPhases {
-            cpg: CpgPhase {
-                samples: report.cpg.samples,
-                final_error: report.cpg.train_rms_error_rad,
+            cpg: report.cpg.as_ref().map(|c| CpgPhase {
+                samples: c.samples,
+                final_error: c.train_rms_error_rad,
                 error_name: "train_rms_error_rad",
-                held_out_rms_error_rad: report.cpg.held_out_rms_error_rad,
-                held_out_points: report.cpg.held_out_points,
-            },
+                held_out_rms_error_rad: c.held_out_rms_error_rad,
+                held_out_points: c.held_out_points,
+            }),
             posture: report.posture.clone(),
             critics: report.critics.clone(),
         },

@@ -1,20 +1,55 @@
 //! The whole architecture at one control period (Figure 3): the CPG and the guardians
 //! propose, the actor averages and explores, the critics judge the transition, SSR (or SRV)
-//! scales the total critic, and every CMAC that acted learns by eq. (1).
+//! scales the total critic, and the CMACs learn by the rules of the chosen learning strategy.
 //!
 //! Order within a period, for the state x_k just read:
 //! 1. the critics judge the transition x_{k-1} -> x_k (TD errors, eq. 4; the predefined energy
 //!    and step critics); the total critic is their weighted average (Figure 10);
 //! 2. the exploration rule turns it into the scaled reinforcement r_hat and the next sigma
 //!    (eqs. 9-15, or SRV's eqs. 7-8);
-//! 3. the CPG and every guardian that acted at x_{k-1} learn from the action y_{k-1} with
-//!    r_hat (eq. 1); with `supervised` guardian learning, the CPG also takes an LMS step
-//!    towards the guardians' mean action while they intervened;
+//! 3. the CMACs that acted at x_{k-1} learn from the action y_{k-1} (below);
 //! 4. the CPG and the guardians propose at x_k, the actor averages and draws y_k.
+//!
+//! # What learns, under each learning strategy
+//!
+//! The scenario's `actor.search` chooses one [`LearningStrategy`]; only its search runs.
+//!
+//! [`LearningStrategy::PerPeriod`] (`step`, the paper's, section 3.3): every period the
+//! Gaussian unit draws y around the mean action mu with the exploration rule's sigma, and
+//! - the CPG learns by eq. (1), `w += alpha r_hat (y - a)` at `cpg.alpha`; with `supervised`
+//!   guardian learning only the exploration is reinforced, `y - mu`, and the guardians'
+//!   corrections are learned by LMS (below);
+//! - every guardian that acted learns by eq. (1) at its own rate (`posture.alpha`,
+//!   `height.alpha`, `bang_bang.alpha`).
+//!
+//! [`LearningStrategy::PerEpisode`] (`episode`, ours, `crate::search`): sigma is 0 in every
+//! period; the CPG's weights are perturbed once per learning episode and learn by eq. (1) once
+//! per antithetic pair of episodes, from the whole walks' total critics, at
+//! `actor.episode_search.alpha`. The CPG's per-period eq. (1) does not run (its exploration,
+//! y - mu, is zero in every period: the search lives in the weights); `cpg.alpha` is unused.
+//! Every guardian that acted still learns by eq. (1) at its own rate: with sigma 0 its y - a
+//! is the other controllers' share of the action, section 3.3's eq. (3), learning from their
+//! example weighted by r_hat. In the shipped scenarios `posture.alpha` = `height.alpha` = 0,
+//! so of the guardians only the bang-bang controller of the hardware phase (section 4.3,
+//! `bang_bang.alpha` 0.3) learns so.
+//!
+//! Under both:
+//! - the posture and height TD critics learn (eqs. 4-6, at their `critic.beta`);
+//! - the exploration rule's state (SSR's rmax, rmin and sigma; SRV's average) follows the
+//!   total critic every period, and its r_hat is what the guardians' eq. (1) learns from
+//!   (under `PerEpisode` its sigma draws nothing);
+//! - with `cpg.learn_from_guardians = supervised` (the shipped scenarios), the CPG takes an
+//!   LMS step at `cpg.supervised_alpha` towards the mean action while a guardian intervened,
+//!   held back until the walk has gone on `cpg.teacher_trust_delay_s` without failing
+//!   ([`Cpg::supervise`]). With `reinforcement` the CPG takes the guardians' corrections only
+//!   through its own eq. (1), so under `PerEpisode` it does not take them at all.
+//!
+//! What learns also depends on the run's phase, [`Mode`]: nothing in evaluation, one part at
+//! a time in pre-training (`crate::pretrain`).
 
 use crate::actor::{mean_action, Actor};
 use crate::context::{PostureHistory, StepContext};
-use crate::cpg::Cpg;
+use crate::cpg::{Cpg, CpgPretrainReport};
 use crate::error::ControlError;
 use crate::gait::ideal_support;
 use crate::guardian::{Guardian, GuardianRole, Proposal};
@@ -28,10 +63,13 @@ use biped_learn::{Exploration, ExplorationRule, SrvParams, SsrParams};
 use biped_robot::{FailureReason, Leg, Sensors, LEG_JOINTS};
 use serde::{Deserialize, Serialize};
 
-/// What learns in the current phase of a run.
+/// What learns in the current phase of a run (see the module docs for what learns under
+/// each learning strategy). Changed through [`Controller::set_mode`] only.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Mode {
-    /// The CPG's eq. (1) updates.
+    /// The CPG's per-period learning: its eq. (1) (under `LearningStrategy::PerPeriod`) and
+    /// the supervised copy of the guardians' corrections. The episode search is run by the
+    /// learning loop (`crate::learning`), not in a period.
     pub cpg_learns: bool,
     /// The guardians' action CMACs' eq. (1) updates.
     pub guardians_learn: bool,
@@ -73,12 +111,61 @@ impl Mode {
 }
 
 /// A registered guardian and the weight of its critic in the total critic.
-pub struct Registered {
-    /// The guardian.
-    pub guardian: Box<dyn Guardian>,
+struct Registered {
+    guardian: Box<dyn Guardian>,
     /// Its critic's weight in the total critic (Figure 10); 0 leaves it out.
-    pub critic_weight: f64,
+    critic_weight: f64,
+    /// Whether it proposed at the last state, so learns from the action that followed.
     acted: bool,
+}
+
+/// How the CPG searches and learns by reinforcement: the one choice the scenario's
+/// `actor.search` makes (the module docs list what learns under each). Only the chosen
+/// strategy's search runs.
+#[derive(Debug, Clone, PartialEq)]
+pub enum LearningStrategy {
+    /// `actor.search = step`, the paper's (section 3.3, Figures 8-9): the Gaussian unit
+    /// explores every control period with the exploration rule's sigma, and the CPG learns by
+    /// eq. (1) every period from that period's r_hat.
+    PerPeriod,
+    /// `actor.search = episode`, ours (`crate::search`): the search perturbs the CPG's
+    /// weights once per learning episode and learns once per antithetic pair; no per-period
+    /// exploration, and no per-period eq. (1) for the CPG.
+    PerEpisode(EpisodeSearch),
+}
+
+impl LearningStrategy {
+    /// The strategy a scenario chooses; the episode search's Gaussian unit is seeded from
+    /// `seed`.
+    pub fn new(s: &Scenario, seed: u64) -> Result<LearningStrategy, ControlError> {
+        Ok(match s.actor.search {
+            SearchScope::Step => LearningStrategy::PerPeriod,
+            SearchScope::Episode => {
+                LearningStrategy::PerEpisode(EpisodeSearch::new(&s.actor.episode_search, seed)?)
+            }
+        })
+    }
+
+    /// The scenario's name for it.
+    pub fn scope(&self) -> SearchScope {
+        match self {
+            LearningStrategy::PerPeriod => SearchScope::Step,
+            LearningStrategy::PerEpisode(_) => SearchScope::Episode,
+        }
+    }
+
+    /// The episode search, under `PerEpisode`.
+    pub fn episode_search(&self) -> Option<&EpisodeSearch> {
+        match self {
+            LearningStrategy::PerPeriod => None,
+            LearningStrategy::PerEpisode(search) => Some(search),
+        }
+    }
+
+    /// Whether the CPG learns by eq. (1) in every control period.
+    pub fn cpg_learns_per_period(&self) -> bool {
+        matches!(self, LearningStrategy::PerPeriod)
+    }
 }
 
 /// What happened in one control period, for figures and statistics.
@@ -132,21 +219,24 @@ pub struct Critiques {
     pub energy: Option<f64>,
 }
 
-/// The learning architecture.
+/// The learning architecture. Its state is reached through methods that keep it whole: the
+/// mode only through [`Controller::set_mode`] (which tells every guardian whether its critic
+/// learns), the CPG's weights only through learning, pre-training and [`Controller::load`]
+/// (so an episode search's perturbation under way stays the one it drew), the guardians only
+/// through [`Controller::register`] and [`Controller::unregister`].
 pub struct Controller {
     /// The central pattern generator.
-    pub cpg: Cpg,
+    cpg: Cpg,
     /// The registered guardians, in registration order.
-    pub guardians: Vec<Registered>,
+    guardians: Vec<Registered>,
     /// The exploration rule (SSR or SRV) that scales the total critic.
-    pub exploration: ExplorationRule,
-    /// With `actor.search = episode`: the search over the CPG's weights, one draw a learning
-    /// episode (`crate::search`); the per-period search is then off.
-    pub episode_search: Option<EpisodeSearch>,
+    exploration: ExplorationRule,
+    /// The learning strategy (`actor.search`).
+    strategy: LearningStrategy,
     /// The Gaussian unit and the joint-level output stage.
-    pub actor: Actor,
+    actor: Actor,
     /// What learns at present.
-    pub mode: Mode,
+    mode: Mode,
     supervised: Option<f64>,
     teacher_trust_delay_s: f64,
     period_s: f64,
@@ -191,10 +281,7 @@ impl Controller {
             cpg,
             guardians: Vec::new(),
             exploration: exploration_rule(s)?,
-            episode_search: match s.actor.search {
-                SearchScope::Step => None,
-                SearchScope::Episode => Some(EpisodeSearch::new(&s.actor.episode_search, seed)?),
-            },
+            strategy: LearningStrategy::new(s, seed)?,
             actor: Actor::new(&s.actor, s.robot.control_period_s, seed),
             mode: Mode::learning(),
             supervised: (s.cpg.learn_from_guardians == GuardianLearning::Supervised)
@@ -274,42 +361,85 @@ impl Controller {
         }
     }
 
-    /// The standard deviation of the next action.
+    /// What learns at present.
+    pub fn mode(&self) -> Mode {
+        self.mode
+    }
+
+    /// The learning strategy the scenario chose.
+    pub fn strategy(&self) -> &LearningStrategy {
+        &self.strategy
+    }
+
+    /// The central pattern generator.
+    pub fn cpg(&self) -> &Cpg {
+        &self.cpg
+    }
+
+    /// The exploration rule that scales the total critic, and its state.
+    pub fn exploration(&self) -> &ExplorationRule {
+        &self.exploration
+    }
+
+    /// The registered guardians, in registration order, each with its critic's weight in the
+    /// total critic.
+    pub fn guardians(&self) -> impl Iterator<Item = (&dyn Guardian, f64)> + '_ {
+        self.guardians
+            .iter()
+            .map(|g| (g.guardian.as_ref(), g.critic_weight))
+    }
+
+    /// Pre-train the CPG by LMS on the ideal gaits of the scenario (section 4.1, phase 1 of
+    /// `crate::pretrain`); `progress` is told the fraction done.
+    pub fn pretrain_cpg(
+        &mut self,
+        s: &Scenario,
+        seed: u64,
+        progress: &mut dyn FnMut(f64),
+    ) -> Result<CpgPretrainReport, ControlError> {
+        self.cpg
+            .pretrain(&s.robot, s.gait.step_height_m, &s.pretrain, seed, progress)
+    }
+
+    /// The standard deviation of the next action: the mode's override, else the exploration
+    /// rule's under `PerPeriod` and 0 under `PerEpisode` (whose search is in the weights).
     pub fn sigma_rad(&self) -> f64 {
-        self.mode.sigma_override_rad.unwrap_or_else(|| {
-            if self.episode_search.is_some() {
-                0.0
-            } else {
-                self.exploration.sigma()
-            }
-        })
+        self.mode
+            .sigma_override_rad
+            .unwrap_or_else(|| match &self.strategy {
+                LearningStrategy::PerPeriod => self.exploration.sigma(),
+                LearningStrategy::PerEpisode(_) => 0.0,
+            })
     }
 
-    /// Whether the episode search is half-way through a pair (see `EpisodeSearch::mid_pair`).
+    /// Whether the episode search is half-way through a pair (see `EpisodeSearch::mid_pair`);
+    /// never under `PerPeriod`.
     pub fn search_mid_pair(&self) -> bool {
-        self.episode_search.as_ref().is_some_and(|s| s.mid_pair())
+        self.strategy.episode_search().is_some_and(|s| s.mid_pair())
     }
 
-    /// Before a learning episode: the episode search's perturbation, if searching by
-    /// episode.
+    /// Before a learning episode: under `PerEpisode`, the episode search's perturbation;
+    /// nothing under `PerPeriod`.
     pub fn begin_search_episode(&mut self) -> Result<(), ControlError> {
-        if let Some(search) = &mut self.episode_search {
+        if let LearningStrategy::PerEpisode(search) = &mut self.strategy {
             search.begin(&mut self.cpg)?;
         }
         Ok(())
     }
 
-    /// The controller has just been confirmed (see `EpisodeSearch::anchor`).
+    /// The controller has just been confirmed (see `EpisodeSearch::anchor`; nothing under
+    /// `PerPeriod`).
     pub fn anchor_search(&mut self) {
-        if let Some(search) = &mut self.episode_search {
+        if let LearningStrategy::PerEpisode(search) = &mut self.strategy {
             search.anchor(&self.cpg);
         }
     }
 
-    /// After a learning episode: judge it (`r`, see `crate::search::episode_reinforcement`)
-    /// and, at the end of a pair, learn; `None` abandons it (an interrupted episode).
+    /// After a learning episode, under `PerEpisode`: judge it (`r`, see
+    /// `crate::search::episode_reinforcement`) and, at the end of a pair, learn; `None`
+    /// abandons it (an interrupted episode). Nothing under `PerPeriod`.
     pub fn end_search_episode(&mut self, r: Option<f64>) -> Result<(), ControlError> {
-        if let Some(search) = &mut self.episode_search {
+        if let LearningStrategy::PerEpisode(search) = &mut self.strategy {
             match r {
                 Some(r) => search.end(&mut self.cpg, r)?,
                 None => search.abandon(&mut self.cpg),
@@ -418,11 +548,15 @@ impl Controller {
             self.judgement.ssr_range = (s.r_min(), s.r_max());
         }
         if self.mode.cpg_learns {
-            // With supervised learning from the guardians, their corrections are learned by
-            // LMS below, and eq. (1) reinforces only the exploration (y - mu); otherwise eq. (1)
-            // as written, with y - a carrying the corrections too.
-            let mean = self.supervised.map(|_| &self.previous_mean);
-            self.cpg.learn(&y, mean, r_hat, &self.limits_rad)?;
+            // The CPG's eq. (1) is the per-period strategy's; under the episode search the
+            // CPG learns by reinforcement once per pair of episodes instead (`crate::search`).
+            if self.strategy.cpg_learns_per_period() {
+                // With supervised learning from the guardians, their corrections are learned
+                // by LMS below, and eq. (1) reinforces only the exploration (y - mu);
+                // otherwise eq. (1) as written, with y - a carrying the corrections too.
+                let mean = self.supervised.map(|_| &self.previous_mean);
+                self.cpg.learn(&y, mean, r_hat, &self.limits_rad)?;
+            }
             if let (Some(alpha), true) = (self.supervised, self.previous_guarded) {
                 self.cpg.supervise(
                     &self.previous_mean,
@@ -438,6 +572,8 @@ impl Controller {
                 self.cpg.trust_until(ctx.time_s)?;
             }
         }
+        // The guardians' own eq. (1), under both strategies (under the episode search, with
+        // sigma 0, it is eq. (3): learning from the other controllers' share of the action).
         if self.mode.guardians_learn {
             let guardian_r_hat = self.mode.guardian_r_hat_override.unwrap_or(r_hat);
             for g in &mut self.guardians {
@@ -545,7 +681,7 @@ pub struct ControllerState {
     pub exploration: ExplorationRule,
     /// The Gaussian unit, its random stream included.
     pub gaussian: biped_learn::GaussianUnit,
-    /// The episode search's state, when searching by episode.
+    /// The episode search's state, under `LearningStrategy::PerEpisode`.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub episode_search: Option<EpisodeSearch>,
 }
@@ -562,7 +698,7 @@ impl Controller {
                 .collect(),
             exploration: self.exploration.clone(),
             gaussian: self.actor.gaussian.clone(),
-            episode_search: self.episode_search.clone(),
+            episode_search: self.strategy.episode_search().cloned(),
         }
     }
 
@@ -592,8 +728,11 @@ impl Controller {
         }
         self.exploration = state.exploration.clone();
         self.actor.gaussian = state.gaussian.clone();
-        // A state saved without an episode search (pre-training) leaves the fresh one.
-        if let (Some(mine), Some(saved)) = (&mut self.episode_search, &state.episode_search) {
+        // A state saved without an episode search (pre-training, or under `PerPeriod`) leaves
+        // the fresh one; under `PerPeriod` a saved search has nothing to restore into.
+        if let (LearningStrategy::PerEpisode(mine), Some(saved)) =
+            (&mut self.strategy, &state.episode_search)
+        {
             *mine = mine.restored(saved);
         }
         Ok(())
@@ -667,8 +806,12 @@ mod tests {
     /// The paper scenario's controller with its guardians taken out, and sensors of the
     /// robot standing with every joint at zero.
     fn bare() -> (Controller, Sensors) {
-        let s = Scenario::paper();
-        let mut c = Controller::new(&s, 1).unwrap();
+        bare_of(&Scenario::paper())
+    }
+
+    /// [`bare`] for the scenario `s`.
+    fn bare_of(s: &Scenario) -> (Controller, Sensors) {
+        let mut c = Controller::new(s, 1).unwrap();
         for role in PAPER_ROLES {
             c.unregister(role).unwrap();
         }
@@ -836,6 +979,84 @@ mod tests {
         }
         // Every period after the first learns from the previous action.
         assert_eq!(learned.get(), 19);
+    }
+
+    /// Twenty learning periods of the bare controller of `s` with one guardian acting on
+    /// joint 0 and critiquing: whether the CPG's weights moved, and how many times the
+    /// guardian learned by eq. (1).
+    fn learn_twenty_periods(s: &Scenario) -> (bool, u32) {
+        let (mut c, sensors) = bare_of(s);
+        let guardian = Fixed::new(
+            GuardianRole::Other,
+            Some(Proposal::single(0, 0.1)),
+            Some(-0.2),
+        );
+        let learned = guardian.learned.clone();
+        c.register(Box::new(guardian), 1.0);
+        let before = c.cpg().cmac.weights().to_vec();
+        c.set_mode(Mode::learning());
+        c.begin_episode(&sensors, &[0.0; LEG_JOINTS]);
+        for i in 1..=20 {
+            c.step(&sensors, 0.0, i as f64 * 0.01, i as f64 * 0.01, 0.1)
+                .unwrap();
+        }
+        (c.cpg().cmac.weights() != &before[..], learned.get())
+    }
+
+    #[test]
+    fn only_the_chosen_strategy_runs_the_cpg_learns_by_eq_1_each_period_only_per_period() {
+        for (search, cpg_moves) in [(SearchScope::Step, true), (SearchScope::Episode, false)] {
+            let mut s = Scenario::paper();
+            s.actor.search = search;
+            // No supervised copy of the corrections: only the CPG's eq. (1) can move it here
+            // (its y - a is the guardian's share of the action).
+            s.cpg.learn_from_guardians = GuardianLearning::Reinforcement;
+            assert_eq!(Controller::new(&s, 1).unwrap().strategy().scope(), search);
+            let (moved, guardian_updates) = learn_twenty_periods(&s);
+            assert_eq!(moved, cpg_moves, "{search:?}: the CPG's per-period eq. (1)");
+            // The guardians' own eq. (1) runs under both strategies, every period after the
+            // first.
+            assert_eq!(guardian_updates, 19, "{search:?}");
+        }
+    }
+
+    #[test]
+    fn the_strategy_sets_the_periods_sigma_and_what_a_checkpoint_holds() {
+        for search in [SearchScope::Step, SearchScope::Episode] {
+            let mut s = Scenario::paper();
+            s.actor.search = search;
+            let (mut c, sensors) = bare_of(&s);
+            c.register(
+                Box::new(Fixed::new(GuardianRole::Other, None, Some(-0.2))),
+                1.0,
+            );
+            c.set_mode(Mode::learning());
+            c.begin_episode(&sensors, &[0.0; LEG_JOINTS]);
+            // SSR's range starts at [0, 0]; the critique of -0.2 opens it, and sigma with it
+            // (eq. 15).
+            for i in 1..=50 {
+                c.step(&sensors, 0.0, i as f64 * 0.01, i as f64 * 0.01, 0.1)
+                    .unwrap();
+            }
+            let rule = c.exploration().sigma();
+            assert!(rule > 0.0, "{search:?}: SSR's sigma opened up ({rule})");
+            match search {
+                SearchScope::Step => {
+                    assert_eq!(c.sigma_rad(), rule);
+                    assert!(matches!(c.strategy(), LearningStrategy::PerPeriod));
+                    assert!(c.save().episode_search.is_none());
+                }
+                SearchScope::Episode => {
+                    assert_eq!(c.sigma_rad(), 0.0, "the search is in the weights");
+                    assert!(c.strategy().episode_search().is_some());
+                    assert!(c.save().episode_search.is_some());
+                }
+            }
+            // Evaluation's override wins under both.
+            c.set_mode(Mode::evaluation());
+            assert_eq!(c.sigma_rad(), 0.0);
+            assert_eq!(c.mode(), Mode::evaluation());
+        }
     }
 
     #[test]

@@ -9,9 +9,19 @@
 //!    corrected step length (see `StepLengthTeacher`). The standard deviation is zero, and the posture CMAC
 //!    learns by eq. (1) with a reinforcement of 1, the case of eq. (3) where "the other
 //!    controller is perfect" and eq. (1) becomes LMS: it converges to the teachers' action.
+//!    The critics learn by TD meanwhile. The height guardian acts here too and learns at its
+//!    own `height.alpha` (0 in the shipped scenarios: its action CMAC stays at zero).
 //! 3. The critics, with a standard deviation that starts at zero and switches on and off at
 //!    random (exponentially distributed) times, "to scan as many states as possible" and
 //!    find the failure regions. The actors do not learn in this phase.
+//!
+//! The scenario's `pretrain.scope` (`--pretrain`) says which phases run: `all` the three;
+//! `cpg` the first only, the starting point of the paper's Figure 13 (section 4.3: "before
+//! this experiment only the CPG is pre-trained with reasonable joint positions"), so the
+//! guardians' action CMACs and the critics start at zero and learn online, by the rules
+//! `crate::controller` lists (the critics by TD at their `critic.beta`, the guardians' actions
+//! by eq. (1) at `posture.alpha` and `height.alpha`, which are 0 in the shipped scenarios:
+//! there they stay at zero); `none` none of them, every CMAC at zero.
 
 use crate::context::StepContext;
 use crate::controller::{Controller, ControllerState, Mode};
@@ -21,7 +31,7 @@ use crate::error::ControlError;
 use crate::guardian::{Guardian, GuardianRole, Proposal};
 use crate::guardians::PostureGuardian;
 use crate::learning::{episode_seed, learning_schedule};
-use crate::scenario::Scenario;
+use crate::scenario::{PretrainScope, Scenario};
 use biped_robot::{Check, Robot, ScenarioError};
 use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
@@ -46,8 +56,12 @@ pub struct PhaseReport {
 /// What the three phases of pre-training measured.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct PretrainReport {
-    /// The CPG's LMS phase.
-    pub cpg: CpgPretrainReport,
+    /// Which phases ran (`pretrain.scope`); absent, and left out when written, for `all`.
+    #[serde(default, skip_serializing_if = "PretrainScope::is_all")]
+    pub scope: PretrainScope,
+    /// The CPG's LMS phase; `None` when it did not run (scope `none`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub cpg: Option<CpgPretrainReport>,
     /// The posture CMAC with its two teachers (zero counts if the phase was skipped).
     pub posture: PhaseReport,
     /// The critics (zero counts if the phase was skipped).
@@ -59,22 +73,38 @@ impl PretrainReport {
     /// negative and at most 1e9 (errors of rad, or of critics within [-1, 0], that large are no
     /// measurement).
     pub fn validate(&self, c: &Check) -> Result<(), ScenarioError> {
-        let cpg = c.at("cpg");
         let big = 1e9;
-        cpg.within(
-            "train_rms_error_rad",
-            self.cpg.train_rms_error_rad,
-            0.0,
-            big,
-            "rad",
-        )?;
-        cpg.within(
-            "held_out_rms_error_rad",
-            self.cpg.held_out_rms_error_rad,
-            0.0,
-            big,
-            "rad",
-        )?;
+        if self.cpg.is_some() != self.scope.trains_cpg() {
+            return Err(c.error(
+                "cpg",
+                format!(
+                    "is {} but `scope` = {}: the CPG's phase runs unless the scope is `none`",
+                    if self.cpg.is_some() {
+                        "given"
+                    } else {
+                        "missing"
+                    },
+                    self.scope
+                ),
+            ));
+        }
+        if let Some(report) = &self.cpg {
+            let cpg = c.at("cpg");
+            cpg.within(
+                "train_rms_error_rad",
+                report.train_rms_error_rad,
+                0.0,
+                big,
+                "rad",
+            )?;
+            cpg.within(
+                "held_out_rms_error_rad",
+                report.held_out_rms_error_rad,
+                0.0,
+                big,
+                "rad",
+            )?;
+        }
         for (name, phase) in [("posture", &self.posture), ("critics", &self.critics)] {
             let p = c.at(name);
             p.within(
@@ -212,7 +242,9 @@ fn run_for<R: Robot + ?Sized>(
     Ok((samples, episodes, t))
 }
 
-/// All three phases on `robot` (a simulator), from an untrained architecture.
+/// The phases `pretrain.scope` asks for on `robot` (a simulator), from an untrained
+/// architecture; with scope `none`, the untrained architecture itself (nothing runs on the
+/// robot).
 pub fn pretrain<R: Robot + ?Sized>(
     scenario: &Scenario,
     robot: &mut R,
@@ -220,17 +252,17 @@ pub fn pretrain<R: Robot + ?Sized>(
     progress: &mut ProgressFn,
 ) -> Result<(ControllerState, PretrainReport), ControlError> {
     let p = &scenario.pretrain;
+    let scope = p.scope;
 
     // 1. The CPG by LMS.
     let mut controller = Controller::new(scenario, seed)?;
-    let cpg = controller.cpg.pretrain(
-        &scenario.robot,
-        scenario.gait.step_height_m,
-        p,
-        seed,
-        &mut |f| progress("cpg", f),
-    )?;
+    let cpg = if scope.trains_cpg() {
+        Some(controller.pretrain_cpg(scenario, seed, &mut |f| progress("cpg", f))?)
+    } else {
+        None
+    };
     let schedule = learning_schedule(scenario);
+    let guardians_and_critics = scope.trains_guardians_and_critics();
 
     // 2. The posture CMAC with its two teachers, sigma 0, the teachers trusted (r_hat = 1).
     let mut posture = PhaseReport {
@@ -240,7 +272,7 @@ pub fn pretrain<R: Robot + ?Sized>(
         final_error: 0.0,
         error_name: "mean_abs_posture_rad".into(),
     };
-    if scenario.posture.enabled && p.posture_sim_s > 0.0 {
+    if guardians_and_critics && scenario.posture.enabled && p.posture_sim_s > 0.0 {
         posture = pretrain_posture(scenario, robot, &mut controller, &schedule, seed, progress)?;
     }
 
@@ -252,13 +284,14 @@ pub fn pretrain<R: Robot + ?Sized>(
         final_error: 0.0,
         error_name: "mean_abs_td_error".into(),
     };
-    if p.critic_sim_s > 0.0 {
+    if guardians_and_critics && p.critic_sim_s > 0.0 {
         critics = pretrain_critics(scenario, robot, &mut controller, &schedule, seed, progress)?;
     }
     controller.set_mode(Mode::learning());
     Ok((
         controller.save(),
         PretrainReport {
+            scope,
             cpg,
             posture,
             critics,
@@ -400,7 +433,7 @@ fn pretrain_critics<R: Robot + ?Sized>(
             if elapsed >= next_switch {
                 on = !on;
                 next_switch = elapsed + exp_sample(&mut rng, p.critic_switch_mean_s);
-                let mut mode = ctl.mode;
+                let mut mode = ctl.mode();
                 mode.sigma_override_rad = Some(if on { p.critic_sigma_rad } else { 0.0 });
                 ctl.set_mode(mode);
             }
@@ -422,4 +455,91 @@ fn pretrain_critics<R: Robot + ?Sized>(
 fn exp_sample(rng: &mut ChaCha8Rng, mean_s: f64) -> f64 {
     let u: f64 = rng.random_range(f64::EPSILON..1.0);
     -mean_s * u.ln()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use biped_learn::{Cmac, TdCritic};
+    use biped_sim::Simulator;
+
+    /// The paper scenario pre-trained as `scope` says, each phase short.
+    fn pretrained(scope: PretrainScope) -> (Scenario, ControllerState, PretrainReport) {
+        let mut s = Scenario::paper();
+        s.pretrain.scope = scope;
+        s.pretrain.cpg_epochs = 2;
+        s.pretrain.posture_sim_s = 10.0;
+        s.pretrain.critic_sim_s = 10.0;
+        let mut sim = Simulator::new(s.robot.clone(), s.sim.clone(), 1).unwrap();
+        let (state, report) = pretrain(&s, &mut sim, 1, &mut |_, _| {}).unwrap();
+        (s, state, report)
+    }
+
+    /// Whether each CMAC of a state holds a non-zero weight: the CPG, then the posture and
+    /// height guardians' action CMACs and TD critics.
+    fn trained(state: &ControllerState) -> [bool; 5] {
+        let any = |w: &[f64]| w.iter().any(|&x| x != 0.0);
+        let actor = |g: &str| -> Cmac {
+            serde_json::from_value(state.guardians[g]["actor"].clone()).unwrap()
+        };
+        let critic = |g: &str| -> TdCritic {
+            serde_json::from_value(state.guardians[g]["critic"].clone()).unwrap()
+        };
+        [
+            any(state.cpg.weights()),
+            any(actor("posture").weights()),
+            any(critic("posture").cmac().weights()),
+            any(actor("height").weights()),
+            any(critic("height").cmac().weights()),
+        ]
+    }
+
+    #[test]
+    fn all_pretrains_the_cpg_the_posture_cmac_and_the_critics() {
+        let (_, state, report) = pretrained(PretrainScope::All);
+        // The height guardian's action CMAC has no phase of its own, and learns at
+        // `height.alpha` (0 in the paper scenario) when it acts in the posture phase.
+        assert_eq!(trained(&state), [true, true, true, false, true]);
+        assert_eq!(report.scope, PretrainScope::All);
+        assert!(report.cpg.is_some_and(|c| c.samples > 0));
+        assert!(report.posture.samples > 0 && report.critics.samples > 0);
+    }
+
+    #[test]
+    fn cpg_pretrains_the_cpg_alone() {
+        let (s, state, report) = pretrained(PretrainScope::Cpg);
+        assert_eq!(trained(&state), [true, false, false, false, false]);
+        let fresh = Controller::new(&s, 1).unwrap().save();
+        assert_eq!(
+            state.guardians, fresh.guardians,
+            "guardians and critics untouched"
+        );
+        assert_eq!(state.exploration, fresh.exploration);
+        assert!(report.cpg.is_some_and(|c| c.samples > 0));
+        assert_eq!((report.posture.samples, report.critics.samples), (0, 0));
+    }
+
+    #[test]
+    fn none_pretrains_nothing() {
+        let (s, state, report) = pretrained(PretrainScope::Nothing);
+        assert_eq!(trained(&state), [false; 5]);
+        assert_eq!(
+            state,
+            Controller::new(&s, 1).unwrap().save(),
+            "the fresh architecture"
+        );
+        assert!(report.cpg.is_none());
+        assert_eq!((report.posture.samples, report.critics.samples), (0, 0));
+    }
+
+    #[test]
+    fn a_report_must_say_whether_the_cpg_was_pretrained_as_its_scope_does() {
+        let (_, _, report) = pretrained(PretrainScope::Cpg);
+        let check = Check::new("checkpoint.json").at("pretrain");
+        assert!(report.validate(&check).is_ok());
+        let mut wrong = report.clone();
+        wrong.scope = PretrainScope::Nothing;
+        let e = wrong.validate(&check).unwrap_err();
+        assert_eq!(e.field, "pretrain.cpg", "{e}");
+    }
 }

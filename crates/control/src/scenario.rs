@@ -386,10 +386,13 @@ pub struct ActorParams {
     pub max_increment_rad: f64,
     /// Cut-off of the first-order low-pass filter at the joint level.
     pub filter_cutoff_hz: f64,
-    /// Over what the Gaussian unit's search is drawn and judged: every control period (the
-    /// paper's reading, `step`), or once per learning episode in the CPG's weights
-    /// (`episode`, our improvement; see `crate::search`).
-    #[serde(default)]
+    /// The learning strategy: over what the Gaussian unit's search is drawn and judged, and so
+    /// how the CPG learns by reinforcement. `step`, the paper's reading (section 3.3): a draw
+    /// every control period, and the CPG's eq. (1) every period; `episode`, our improvement
+    /// (`crate::search`): a draw of the CPG's weights once per learning episode, judged over
+    /// the whole walk, and no per-period eq. (1) for the CPG. Required (no default): the
+    /// shipped scenarios choose `episode`, `scenarios/per-period-search.json` `step`. What
+    /// learns under each is listed in `crate::controller`.
     pub search: SearchScope,
     /// The episode search's settings (used with `search = episode`).
     #[serde(default)]
@@ -444,16 +447,18 @@ impl ActorParams {
     }
 }
 
-/// See `ActorParams::search`.
-#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize, Deserialize)]
+/// The scenario's choice of learning strategy (`ActorParams::search`); the controller holds
+/// the strategy itself, `crate::controller::LearningStrategy`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum SearchScope {
-    /// The Gaussian unit draws a new action around the mean every control period (the
-    /// paper).
-    #[default]
+    /// The paper's (section 3.3, Figures 8-9): the Gaussian unit draws a new action around the
+    /// mean every control period with the exploration rule's sigma, and the CPG learns by
+    /// eq. (1) every period (`LearningStrategy::PerPeriod`).
     Step,
-    /// The CPG's weights are perturbed once per learning episode, in antithetic pairs
-    /// (`crate::search`); the per-period standard deviation is then zero.
+    /// The CPG's weights are perturbed once per learning episode, in antithetic pairs, and
+    /// learn by eq. (1) once per pair (`crate::search`); the per-period standard deviation is
+    /// zero and the CPG has no per-period eq. (1) (`LearningStrategy::PerEpisode`).
     Episode,
 }
 
@@ -502,10 +507,84 @@ impl Default for EpisodeSearchSettings {
     }
 }
 
+/// Which networks pre-training (section 4.1) trains before learning starts
+/// (`PretrainParams::scope`, `--pretrain`).
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum PretrainScope {
+    /// All three phases of section 4.1: the CPG by LMS on the ideal gaits, the posture CMAC
+    /// with its two PD teachers (Figure 12), and the critics. The height guardian's action
+    /// CMAC has no phase of its own: it learns only at `height.alpha`, in the posture phase
+    /// and online.
+    #[default]
+    All,
+    /// The CPG alone, by LMS on the ideal gaits: section 4.3's start of Figure 13 ("before
+    /// this experiment only the CPG is pre-trained with reasonable joint positions"). The
+    /// guardians' action CMACs and the critics start at zero and learn online.
+    Cpg,
+    /// Nothing: every CMAC starts at zero (the CPG too, so the robot starts by standing).
+    #[serde(rename = "none")]
+    Nothing,
+}
+
+impl PretrainScope {
+    /// The scope's name as the scenario and `--pretrain` spell it.
+    pub fn name(self) -> &'static str {
+        match self {
+            PretrainScope::All => "all",
+            PretrainScope::Cpg => "cpg",
+            PretrainScope::Nothing => "none",
+        }
+    }
+
+    /// Whether the CPG is pre-trained (phase 1).
+    pub fn trains_cpg(self) -> bool {
+        self != PretrainScope::Nothing
+    }
+
+    /// Whether the posture CMAC and the critics are pre-trained (phases 2 and 3).
+    pub fn trains_guardians_and_critics(self) -> bool {
+        self == PretrainScope::All
+    }
+
+    /// The default, `all`: left out of the scenarios a run writes, so that they keep the
+    /// bytes they had before the scope existed (an absent `pretrain.scope` reads as `all`).
+    pub fn is_all(&self) -> bool {
+        *self == PretrainScope::All
+    }
+}
+
+impl std::fmt::Display for PretrainScope {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
+impl std::str::FromStr for PretrainScope {
+    type Err = String;
+
+    /// `all`, `cpg` or `none`; anything else is refused in one line that lists them.
+    fn from_str(s: &str) -> Result<Self, Self::Err> {
+        [
+            PretrainScope::All,
+            PretrainScope::Cpg,
+            PretrainScope::Nothing,
+        ]
+        .into_iter()
+        .find(|scope| scope.name() == s)
+        .ok_or_else(|| format!("`{s}` is not a pre-training scope: all, cpg or none"))
+    }
+}
+
 /// Pre-training (section 4.1).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct PretrainParams {
+    /// What is pre-trained: `all` (the default), `cpg` or `none` (see [`PretrainScope`]);
+    /// `--pretrain` overrides it. Absent means `all`, and `all` is left out of the scenarios a
+    /// run writes; `cpg` and `none` are written.
+    #[serde(default, skip_serializing_if = "PretrainScope::is_all")]
+    pub scope: PretrainScope,
     /// CPG by LMS on ideal gaits: step lengths and periods of the training grid.
     pub cpg_step_lengths_m: [f64; 2],
     /// Shortest and longest walking period T of the training grid, s.

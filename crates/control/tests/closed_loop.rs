@@ -1,12 +1,15 @@
 //! The whole architecture in closed loop on the simulator, from a (briefly) pre-trained
 //! checkpoint: a few seconds of learning change the weights and keep them finite, the
 //! checkpoint round-trips exactly, and a run resumed from a checkpoint continues exactly as
-//! the uninterrupted run does (the learning smoke test).
+//! the uninterrupted run does (the learning smoke test); from the CPG alone (section 4.3's
+//! start, `pretrain.scope = cpg`), what learns online under each learning strategy.
 
 use biped_control::checkpoint::{Checkpoint, Stage};
 use biped_control::learning::{learn, Flow, Progress};
 use biped_control::pretrain::pretrain;
+use biped_control::scenario::{PretrainScope, SearchScope};
 use biped_control::{Controller, Scenario};
+use biped_learn::{Cmac, TdCritic};
 use biped_sim::Simulator;
 
 /// The paper scenario with short pre-training, so the test stays quick.
@@ -158,4 +161,50 @@ fn the_hardware_phase_architecture_resumes_exactly() {
     learn_for(&back.scenario, &mut b, &mut pb, seed, 2);
     assert_eq!(pa, pb);
     assert_eq!(a.save(), b.save());
+}
+
+/// Whether the posture guardian's action CMAC and the two TD critics of a state hold a
+/// non-zero weight.
+fn guardians_trained(state: &biped_control::controller::ControllerState) -> [bool; 3] {
+    let any = |w: &[f64]| w.iter().any(|&x| x != 0.0);
+    let actor: Cmac = serde_json::from_value(state.guardians["posture"]["actor"].clone()).unwrap();
+    let critic = |g: &str| -> TdCritic {
+        serde_json::from_value(state.guardians[g]["critic"].clone()).unwrap()
+    };
+    [
+        any(actor.weights()),
+        any(critic("posture").cmac().weights()),
+        any(critic("height").cmac().weights()),
+    ]
+}
+
+/// From the CPG alone, with a rate for the posture guardian's eq. (1): the critics learn
+/// online under both strategies. The posture guardian's action CMAC learns online only under
+/// the per-period strategy: under the episode search sigma is 0, so its eq. (1) learns from
+/// the other controllers' share of the action (eq. 3), and a guardian at zero proposes
+/// exactly the action the average then takes: it has nothing to learn from.
+#[test]
+fn from_the_cpg_alone_the_critics_learn_online_and_the_guardians_only_with_a_search() {
+    for (search, posture_learns) in [(SearchScope::Step, true), (SearchScope::Episode, false)] {
+        let mut s = scenario();
+        s.pretrain.scope = PretrainScope::Cpg;
+        s.actor.search = search;
+        s.posture.alpha = 0.3;
+        let seed = 2;
+        let mut sim = Simulator::new(s.robot.clone(), s.sim.clone(), seed).unwrap();
+        let (pretrained, _) = pretrain(&s, &mut sim, seed, &mut |_, _| {}).unwrap();
+        assert_eq!(guardians_trained(&pretrained), [false; 3], "{search:?}");
+        let mut c = Controller::new(&s, seed).unwrap();
+        c.load(&pretrained).unwrap();
+        let mut progress = Progress::default();
+        learn_for(&s, &mut c, &mut progress, seed, 4);
+        let after = c.save();
+        let posture_acted = progress.rows.iter().any(|r| r.posture_fraction > 0.0);
+        assert!(posture_acted, "{search:?}: the posture guardian intervened");
+        assert_eq!(
+            guardians_trained(&after),
+            [posture_learns, true, true],
+            "{search:?}: [posture action, posture critic, height critic] learned"
+        );
+    }
 }

@@ -47,7 +47,7 @@ pub fn cpg_figures(
     controller.load(&checkpoint.controller)?;
     let figures = biped_control::figures::fig19_21(
         &scenario.robot,
-        &controller.cpg,
+        controller.cpg(),
         g.step_length_m,
         g.period_s,
         g.step_height_m,
