@@ -22,9 +22,12 @@
 //! then learned from it were worse in our trials (steps of 1.4 cm and 7 cm instead of 6 and
 //! 11 cm, obstacles hit more often than stepped over), so the order is kept.
 //!
-//! It is pre-trained by LMS on the ideal gaits of section 4.1 over a grid of S and T, then
-//! learns by eq. (1) towards the actions taken, and, with `learn_from_guardians =
-//! supervised`, also by LMS towards the guardians' corrected action while they intervene.
+//! It is pre-trained by LMS on the ideal gaits of section 4.1 over a grid of S and T (unless
+//! `pretrain.scope = none`), then learns by reinforcement as the learning strategy says
+//! (`crate::controller`): by eq. (1) towards the actions taken every period (`actor.search =
+//! step`), or by the episode search's perturbations of its weights (`episode`,
+//! `crate::search`); and, with `learn_from_guardians = supervised`, under both, also by LMS
+//! towards the guardians' corrected action while they intervene.
 
 use crate::error::ControlError;
 use crate::gait::ideal_joints;

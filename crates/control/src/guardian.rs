@@ -27,7 +27,9 @@
 //! ```
 //! Registered with `controller.register(Box::new(KneeClearance { acting: false }), 0.0)`, its
 //! proposal is averaged into the action whenever the CPG's swing knee is too straight, and
-//! the CPG, which learns towards the action taken, takes the example.
+//! the CPG takes the example: by the LMS copy of the guardians' corrections (`supervised`,
+//! under both learning strategies), or through its per-period eq. (1) towards the action
+//! taken (`reinforcement`, under `actor.search = step` only).
 
 use crate::context::StepContext;
 use crate::error::ControlError;

@@ -20,6 +20,17 @@
 //! went at least half the distance the step-length command asked for, by encoder odometry:
 //! standing still for 80 s is not walking (an untrained CPG does exactly that).
 //!
+//! What learns in a learning episode is what the scenario's learning strategy says
+//! (`actor.search`; `crate::controller` lists it in full). Under the per-period strategy
+//! (`step`, the paper's): in every control period the Gaussian unit explores with SSR's sigma,
+//! the CPG and every guardian that acted learn by eq. (1), the TD critics by eqs. (4)-(6), and
+//! the CPG copies the guardians' corrections by LMS (`supervised`). Under the episode search
+//! (`episode`, ours): before each episode the search perturbs the CPG's weights, and after the
+//! second of a pair it learns by eq. (1) from the two walks' reinforcements
+//! ([`run_search_episode`]); in every period sigma is 0 and the CPG has no eq. (1), while the
+//! guardians' eq. (1), the critics and the LMS copy learn as under `step`. The confirmation
+//! walks learn nothing (`Mode::evaluation`) and run no search.
+//!
 //! Averaging (Figure 13's "average successful walking time"): the mean walk time of the
 //! last `learning.average_episodes` episodes, every episode counted, failed or not, because a
 //! walk's length up to its failure is what the curve measures.

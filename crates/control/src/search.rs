@@ -1,7 +1,19 @@
 //! The episode search: the Gaussian unit, SSR and eq. (1) of section 3.3 applied once per
 //! learning episode to the CPG's weights, instead of once per control period to its output.
-//! A named improvement (`actor.search = episode`); the paper's per-period search is the
-//! default (`step`).
+//! A named improvement, `actor.search = episode` (the controller's
+//! `LearningStrategy::PerEpisode`), chosen by every shipped scenario but
+//! `scenarios/per-period-search.json`, which runs the paper's per-period search
+//! (`actor.search = step`, `LearningStrategy::PerPeriod`). The scenario must name one: there
+//! is no default.
+//!
+//! What learns under it (`crate::controller` lists both strategies): the CPG by this search,
+//! at `actor.episode_search.alpha`, once per pair of episodes; no per-period eq. (1) for the
+//! CPG (sigma is 0 in every period, so its exploration y - mu would be zero: `cpg.alpha` is
+//! unused). In every period, as under the per-period strategy: the TD critics, the
+//! exploration rule's state and r_hat, the supervised LMS copy of the guardians' corrections
+//! into the CPG (`cpg.learn_from_guardians = supervised`), and each guardian's own eq. (1) at
+//! its rate, which with sigma 0 is section 3.3's eq. (3) (learning from the other controllers'
+//! share of the action; a guardian whose corrections are zero has nothing to learn from).
 //!
 //! Why: on the current-limited robot the per-period search cannot learn. A perturbation of
 //! one or two encoder counts, drawn afresh every 10 ms, already shortens the walks it is
