@@ -27,6 +27,7 @@ use crate::output::OutDir;
 use anyhow::{bail, Result};
 use biped_control::checkpoint::{Checkpoint, Stage};
 use biped_control::learning::{self, Progress};
+use biped_control::scenario::PretrainScope;
 use biped_control::{Controller, Scenario};
 use biped_eval::{
     checkpoint_controller, checkpoint_schedule, learned_command_figures, learning_figures,
@@ -727,8 +728,17 @@ fn fig13_ours(curve: &Table, p: &Progress, scenario: &Scenario) -> String {
             p.walking_s / 3600.0
         ),
     };
+    // The paper's curve starts from the CPG alone (section 4.3); say where ours started when
+    // it is not the default, every phase of section 4.1.
+    let start = match scenario.pretrain.scope {
+        PretrainScope::All => "",
+        PretrainScope::Cpg => {
+            "from the CPG alone pre-trained (`pretrain.scope` = cpg, the paper's start): "
+        }
+        PretrainScope::Nothing => "from nothing pre-trained (`pretrain.scope` = none): ",
+    };
     format!(
-        "{learned}, in {} episodes; the average walk of the last {n} episodes goes from {:.1} s to {:.1} s, the longest walk is {:.1} s.",
+        "{start}{learned}, in {} episodes; the average walk of the last {n} episodes goes from {:.1} s to {:.1} s, the longest walk is {:.1} s.",
         p.episodes,
         avg.first().copied().unwrap_or(0.0),
         avg.last().copied().unwrap_or(0.0),
