@@ -29,9 +29,12 @@
 //! y - mu, is zero in every period: the search lives in the weights); `cpg.alpha` is unused.
 //! Every guardian that acted still learns by eq. (1) at its own rate: with sigma 0 its y - a
 //! is the other controllers' share of the action, section 3.3's eq. (3), learning from their
-//! example weighted by r_hat. In the shipped scenarios `posture.alpha` = `height.alpha` = 0,
-//! so of the guardians only the bang-bang controller of the hardware phase (section 4.3,
-//! `bang_bang.alpha` 0.3) learns so.
+//! example weighted by r_hat. A guardian whose corrections are all zero (not pre-trained:
+//! `pretrain.scope = cpg` or `none`) proposes exactly the action the average then takes, so
+//! it has nothing to learn from, whatever its rate, unless another controller acts on its
+//! joints. In the shipped scenarios `posture.alpha` = `height.alpha` = 0, so of the guardians
+//! only the bang-bang controller of the hardware phase (section 4.3, `bang_bang.alpha` 0.3)
+//! learns so.
 //!
 //! Under both:
 //! - the posture and height TD critics learn (eqs. 4-6, at their `critic.beta`);
