@@ -27,6 +27,7 @@ use crate::output::OutDir;
 use anyhow::{bail, Result};
 use biped_control::checkpoint::{Checkpoint, Stage};
 use biped_control::learning::{self, Progress};
+use biped_control::scenario::PretrainScope;
 use biped_control::{Controller, Scenario};
 use biped_eval::{
     checkpoint_controller, checkpoint_schedule, learned_command_figures, learning_figures,
@@ -128,7 +129,8 @@ fn wanted(only: &Option<Vec<u32>>) -> Result<Vec<u32>> {
 /// `biped figures`.
 pub fn run(args: FiguresArgs, quiet: bool) -> Result<ExitCode> {
     let wanted = wanted(&args.only)?;
-    let (scenario, seed) = scenario_and_seed(&args.common)?;
+    let (mut scenario, seed) = scenario_and_seed(&args.common)?;
+    args.start.apply(&mut scenario);
     let out = super::shared::prepare_run_dir(&args.common, "figures", &scenario, seed, &[])?;
     let want = |range: &[u32]| wanted.iter().any(|n| range.contains(n));
     let need_eval = want(&[15, 16, 17, 18, 19, 20, 21, 22, 23]);
@@ -508,7 +510,7 @@ fn walk_figures(learned: &Checkpoint, pretrained: &Checkpoint) -> Result<Vec<Mad
     }
     let mut cpg = Controller::new(&pretrained.scenario, pretrained.seed)?;
     cpg.load(&pretrained.controller)?;
-    for (name, table, spec) in learned_command_figures(scenario, &records, Some(&cpg.cpg))? {
+    for (name, table, spec) in learned_command_figures(scenario, &records, Some(cpg.cpg()))? {
         let number: u32 = name.trim_start_matches("fig").parse()?;
         let ours = command_words(number, &table);
         made.push(Made::new(number, table, spec, ours));
@@ -726,8 +728,17 @@ fn fig13_ours(curve: &Table, p: &Progress, scenario: &Scenario) -> String {
             p.walking_s / 3600.0
         ),
     };
+    // The paper's curve starts from the CPG alone (section 4.3); say where ours started when
+    // it is not the default, every phase of section 4.1.
+    let start = match scenario.pretrain.scope {
+        PretrainScope::All => "",
+        PretrainScope::Cpg => {
+            "from the CPG alone pre-trained (`pretrain.scope` = cpg, the paper's start): "
+        }
+        PretrainScope::Nothing => "from nothing pre-trained (`pretrain.scope` = none): ",
+    };
     format!(
-        "{learned}, in {} episodes; the average walk of the last {n} episodes goes from {:.1} s to {:.1} s, the longest walk is {:.1} s.",
+        "{start}{learned}, in {} episodes; the average walk of the last {n} episodes goes from {:.1} s to {:.1} s, the longest walk is {:.1} s.",
         p.episodes,
         avg.first().copied().unwrap_or(0.0),
         avg.last().copied().unwrap_or(0.0),
