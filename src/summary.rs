@@ -534,6 +534,8 @@ mod tests {
             failure: None,
             control_periods: 350,
             posture_periods: 0,
+            foot_placement_periods: 0,
+            foot_placement_abs_sum_m: 0.0,
             obstacle_hits: 0,
             energy_j: 1.0,
             dead_time_s: 0.0,

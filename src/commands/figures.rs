@@ -771,12 +771,29 @@ fn fig24_ours(posture: &Table) -> Result<String> {
     let Some((first, last)) = f.first().zip(f.last()) else {
         bail!("Figure 24: the learning run had no episodes");
     };
-    Ok(format!(
+    let mut words = format!(
         "the posture guardian intervenes in {:.0} % of the control periods at the start (the average over the first episodes) and {:.0} % at the end; at most {:.0} %.",
         100.0 * first,
         100.0 * last,
         100.0 * max(&f)
-    ))
+    );
+    // With foot placement on (a controller beyond the paper's), what it does inside the band.
+    if posture
+        .column_index("episode_foot_placement_fraction")
+        .is_some()
+    {
+        let share = column(posture, "episode_foot_placement_fraction");
+        let size = column(posture, "episode_foot_placement_mean_abs_change_m");
+        if let (Some(s), Some(m)) = (share.last(), size.last()) {
+            write!(
+                words,
+                " Foot placement (not the paper's) changed the CPG's step length by 5 mm or more in {:.0} % of the last episode's control periods, by {:.1} mm on average.",
+                100.0 * s,
+                1000.0 * m
+            )?;
+        }
+    }
+    Ok(words)
 }
 
 /// `index.md`: each figure beside the paper's caption and words, then ours; the command,

@@ -6,6 +6,7 @@
 
 use crate::controller::{Controller, StepRecord};
 use crate::error::ControlError;
+use crate::foot_placement::ACTING_M;
 use biped_robot::{FailureReason, Readings, Robot, RobotError, Sensors};
 
 /// The commands of an episode over time.
@@ -54,6 +55,11 @@ pub struct EpisodeSummary {
     pub control_periods: u64,
     /// Control periods in which the posture guardian intervened.
     pub posture_periods: u64,
+    /// Control periods in which the foot placement controller changed the CPG's step length
+    /// by at least `crate::foot_placement::ACTING_M` (0 without it).
+    pub foot_placement_periods: u64,
+    /// The sum over control periods of that change's size, |dS|, m.
+    pub foot_placement_abs_sum_m: f64,
     /// Times the free foot entered a step obstacle.
     pub obstacle_hits: u64,
     /// Electrical energy drawn over the episode, J.
@@ -102,6 +108,8 @@ pub fn run_episode<R: Robot + ?Sized>(
         failure: None,
         control_periods: 0,
         posture_periods: 0,
+        foot_placement_periods: 0,
+        foot_placement_abs_sum_m: 0.0,
         obstacle_hits: 0,
         energy_j: 0.0,
         dead_time_s: reset.dead_time_s,
@@ -120,6 +128,9 @@ pub fn run_episode<R: Robot + ?Sized>(
         let targets = controller.step(&last_sensors, readings.energy_j, t, phase, s)?;
         if let Some(record) = controller.last_record() {
             summary.posture_periods += record.posture_acting as u64;
+            let change_m = record.step_length_change_m.abs();
+            summary.foot_placement_periods += (change_m >= ACTING_M) as u64;
+            summary.foot_placement_abs_sum_m += change_m;
             summary.obstacle_hits += record.obstacle_hit as u64;
         }
         k += 1;

@@ -33,6 +33,10 @@ use crate::scenario::FootPlacementParams;
 use biped_learn::GaussianUnit;
 use serde::{Deserialize, Serialize};
 
+/// A change of the step length at least this large counts as the controller acting (Figure
+/// 24's share for it): 5 mm, 4 % of the default walk's 0.13 m steps.
+pub const ACTING_M: f64 = 0.005;
+
 /// The controller's learned state: its gains (saved in checkpoints).
 #[derive(Debug, Clone, Copy, Default, PartialEq, Serialize, Deserialize)]
 pub struct FootPlacementGains {

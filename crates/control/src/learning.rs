@@ -54,6 +54,10 @@ pub struct EpisodeRow {
     pub failure: Option<FailureReason>,
     /// Fraction of control periods in which the posture guardian intervened.
     pub posture_fraction: f64,
+    /// With foot placement on: the fraction of control periods in which it acted
+    /// (`crate::foot_placement::ACTING_M`), and its mean |dS| over the episode, m.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub foot_placement: Option<(f64, f64)>,
     /// Times the free foot entered a step obstacle.
     pub obstacle_hits: u64,
     /// Restart time before the episode, s (operator dead time on hardware).
@@ -191,6 +195,15 @@ impl Progress {
             } else {
                 0.0
             },
+            foot_placement: (e.foot_placement_abs_sum_m > 0.0 && e.control_periods > 0).then(
+                || {
+                    let n = e.control_periods as f64;
+                    (
+                        e.foot_placement_periods as f64 / n,
+                        e.foot_placement_abs_sum_m / n,
+                    )
+                },
+            ),
             obstacle_hits: e.obstacle_hits,
             dead_time_s: e.dead_time_s,
             odometry_m: e.odometry_m,
@@ -446,6 +459,8 @@ mod tests {
             failure,
             control_periods: 100,
             posture_periods: 25,
+            foot_placement_periods: 0,
+            foot_placement_abs_sum_m: 0.0,
             obstacle_hits: 1,
             energy_j: 0.0,
             dead_time_s: 0.0,

@@ -40,14 +40,21 @@ pub fn learning_figures(
             Vec::new(),
         )?
     };
-    let mut posture = Table::new(
-        [
-            "learning_time_h",
-            "posture_intervention_fraction",
-            "episode_posture_intervention_fraction",
-        ],
-        Vec::new(),
-    )?;
+    // With foot placement on, Figure 24 also says how often it acts and how much (its
+    // columns only then, so the paper's architecture keeps its figure as it was).
+    let foot_placement = p.rows.iter().any(|r| r.foot_placement.is_some());
+    let mut columns = vec![
+        "learning_time_h",
+        "posture_intervention_fraction",
+        "episode_posture_intervention_fraction",
+    ];
+    if foot_placement {
+        columns.extend([
+            "episode_foot_placement_fraction",
+            "episode_foot_placement_mean_abs_change_m",
+        ]);
+    }
+    let mut posture = Table::new(columns, Vec::new())?;
     let (mut longest, mut dead) = (0.0f64, 0.0);
     for (i, row) in p.rows.iter().enumerate() {
         longest = longest.max(row.walk_s);
@@ -65,7 +72,12 @@ pub fn learning_figures(
         } else {
             curve.push_row(vec![t_h, avg, longest])?;
         }
-        posture.push_row(vec![t_h, frac, row.posture_fraction])?;
+        let mut cells = vec![t_h, frac, row.posture_fraction];
+        if foot_placement {
+            let (share, size) = row.foot_placement.unwrap_or((0.0, 0.0));
+            cells.extend([share, size]);
+        }
+        posture.push_row(cells)?;
     }
     let (name, title, x) = if hardware {
         (
@@ -85,10 +97,18 @@ pub fn learning_figures(
         x,
         vec![Panel::new("walk time (s)").series(&["average_walk_s", "longest_walk_s"])],
     );
+    let series: &[&str] = if foot_placement {
+        &[
+            "posture_intervention_fraction",
+            "episode_foot_placement_fraction",
+        ]
+    } else {
+        &["posture_intervention_fraction"]
+    };
     let posture_spec = PlotSpec::new(
         format!("Figure 24: posture constraint intervention frequency (average of the last {n_avg} episodes)"),
         "learning time (h)",
-        vec![Panel::new("fraction of control periods").series(&["posture_intervention_fraction"])],
+        vec![Panel::new("fraction of control periods").series(series)],
     );
     Ok([(name, curve, curve_spec), ("fig24", posture, posture_spec)])
 }

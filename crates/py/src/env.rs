@@ -218,6 +218,8 @@ fn blank_summary() -> EpisodeSummary {
         failure: None,
         control_periods: 0,
         posture_periods: 0,
+        foot_placement_periods: 0,
+        foot_placement_abs_sum_m: 0.0,
         obstacle_hits: 0,
         energy_j: 0.0,
         dead_time_s: 0.0,
