@@ -167,13 +167,17 @@ impl FootPlacement {
         self.perturbation = [0.0; 3];
     }
 
-    /// The search's update, eq. (1) for the pair: the gains move by `gain * eps`, each kept
-    /// within its `gain_limits`.
+    /// The search's update, eq. (1) for the pair: the gains move by `gain * eps`, the offset
+    /// kept within +-its limit and the posture and rate gains within [0, limit]: a foot
+    /// placed against the lean (a negative gain) only hastens the fall, and a search that
+    /// wanders there finds walks so short that both halves of its pairs fall alike and it
+    /// cannot climb back (seen once on seeds 1-9).
     pub fn learn(&mut self, gain: f64, eps: &[f64; 3]) {
         let g = self.gains.to_array();
         let lim = self.params.gain_limits;
         self.gains = self.gains.with_array(std::array::from_fn(|i| {
-            (g[i] + gain * eps[i]).clamp(-lim[i], lim[i])
+            let lowest = if i == 0 { -lim[i] } else { 0.0 };
+            (g[i] + gain * eps[i]).clamp(lowest, lim[i])
         }));
     }
 }
@@ -247,6 +251,10 @@ mod tests {
         assert_eq!(fp.gains().to_array(), [0.02, 2.0, 0.0]);
         fp.learn(1e6, &[1.0, 1.0, 1.0]);
         assert_eq!(fp.gains().to_array(), fp.params.gain_limits);
+        // The posture and rate gains never turn against the lean; the offset may go either way.
+        fp.learn(1e6, &[-1.0, -1.0, -1.0]);
+        let lim = fp.params.gain_limits;
+        assert_eq!(fp.gains().to_array(), [-lim[0], 0.0, 0.0]);
     }
 
     #[test]

@@ -385,8 +385,11 @@ mod tests {
             alpha: 1.0,
             ..EpisodeSearchSettings::default()
         };
+        // Started away from the posture and rate gains' floor of zero, so that the update in
+        // either direction shows.
         let fp_params = FootPlacementParams {
             enabled: true,
+            initial_gains: [0.0, 1.0, 0.1],
             ..FootPlacementParams::default()
         };
         let (mut with, mut without) = (
@@ -404,17 +407,22 @@ mod tests {
         );
         fp.begin_episode();
         let plus = fp.step_length_change_m(-0.1, 0.01, false);
-        assert!(plus != 0.0, "the gains are perturbed");
+        assert!((plus - 0.1).abs() > 1e-9, "the gains are perturbed");
         with.end(&mut c1, Some(&mut fp), 1.0).unwrap();
         with.begin(&mut c1, Some(&mut fp)).unwrap();
         fp.begin_episode();
         let minus = fp.step_length_change_m(-0.1, 0.01, false);
-        assert!((plus + minus).abs() < 1e-12, "antithetic: {plus} {minus}");
+        // Antithetic around the gains' own change, 0.1 m (1.0 m/rad x 0.1 rad).
+        assert!((plus + minus - 0.2).abs() < 1e-12, "antithetic: {plus} {minus}");
         with.end(&mut c1, Some(&mut fp), -1.0).unwrap();
         // The +eps side was better: the learned gains now move the step the +eps way.
         fp.begin_episode();
         let learned = fp.step_length_change_m(-0.1, 0.01, false);
-        assert!(learned * plus > 0.0, "{learned} vs {plus}");
+        let before = 0.1; // the initial gains' change at this posture: 1.0 x 0.1 m
+        assert!(
+            (learned - before) * (plus - before) > 0.0,
+            "{learned} vs {plus}"
+        );
     }
 
     #[test]
