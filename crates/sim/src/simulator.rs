@@ -48,6 +48,16 @@ struct Backlash {
     rotor_speed_rad_s: f64,
 }
 
+/// The ground's impulse (normal and friction, world x and y, N s) on each foot (right, left)
+/// and each wheel (rear, front) over the last physics step: read once from rapier's contacts
+/// after the step, for the ledger, and kept for the ground truth's forces. Zero before the
+/// first step.
+#[derive(Debug, Clone, Copy, Default)]
+struct StepContacts {
+    feet_n_s: [[f64; 2]; 2],
+    wheels_n_s: [[f64; 2]; 2],
+}
+
 /// Everything the simulator knows that a real robot's sensors do not tell: for evaluation and
 /// tests only, never for the learner.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -159,6 +169,8 @@ pub struct Simulator {
     start_hip_x_m: f64,
     /// Momentum of the cart side before the last physics step, for the hand force.
     cart_side_momentum_before: [f64; 2],
+    /// The ground's impulses over the last physics step, as the ledger took them.
+    step_contacts: StepContacts,
     pids: [Pid; LEG_JOINTS],
     backlash: [Backlash; LEG_JOINTS],
     voltages_v: [f64; LEG_JOINTS],
@@ -233,6 +245,7 @@ impl Simulator {
             ground_seed: seed,
             start_hip_x_m: 0.0,
             cart_side_momentum_before: [0.0; 2],
+            step_contacts: StepContacts::default(),
             pids,
             backlash: [Backlash::default(); LEG_JOINTS],
             voltages_v: [0.0; LEG_JOINTS],
@@ -276,6 +289,7 @@ impl Simulator {
         self.chain = LegChain::of(&self.model);
         // Built at rest.
         self.cart_side_momentum_before = [0.0; 2];
+        self.step_contacts = StepContacts::default();
         for pid in &mut self.pids {
             pid.reset();
         }
@@ -600,6 +614,11 @@ impl Simulator {
     fn ground_impulse_on(&self, collider: ColliderHandle, slip: bool) -> ([f64; 2], f64) {
         let mut impulse = [0.0f64; 2];
         let (mut slip_weighted, mut normal_total) = (0.0, 0.0);
+        // The collider and its body, looked up once (for the slip), not at every point.
+        let own = slip.then(|| {
+            let own = &self.world.colliders[collider];
+            (own, own.parent().map(|b| &self.world.bodies[b]))
+        });
         for &ground in &self.model.ground_colliders {
             let Some(pair) = self.world.narrow_phase.contact_pair(collider, ground) else {
                 continue;
@@ -620,11 +639,7 @@ impl Simulator {
                     );
                     impulse[0] += sign * (-nx * i_n + ny * i_t);
                     impulse[1] += sign * (-ny * i_n - nx * i_t);
-                    if slip && i_n > 0.0 {
-                        let own = &self.world.colliders[collider];
-                        let Some(body) = own.parent().map(|b| &self.world.bodies[b]) else {
-                            continue;
-                        };
+                    if let Some((own, Some(body))) = own.filter(|_| i_n > 0.0) {
                         let local = if first {
                             point.local_p1
                         } else {
@@ -646,33 +661,36 @@ impl Simulator {
         (impulse, speed)
     }
 
-    /// The ground's force on a collider over the last physics step, world x and y.
-    fn ground_force_on(&self, collider: ColliderHandle) -> [f64; 2] {
+    /// The force of an impulse over the last physics step, world x and y.
+    fn force_over_step(&self, impulse_n_s: [f64; 2]) -> [f64; 2] {
         let dt = self.sim.physics_dt_s;
-        let (impulse, _) = self.ground_impulse_on(collider, false);
-        [impulse[0] / dt, impulse[1] / dt]
+        [impulse_n_s[0] / dt, impulse_n_s[1] / dt]
     }
 
     /// The ground's force along its normal (world y) on the rear and the front wheel over the
     /// last physics step, N: ground truth, for evaluation and tests (the weight the cart's
     /// wheels carry; `GroundTruth::foot_normal_force_n` is the feet's).
     pub fn wheel_normal_forces_n(&self) -> [f64; 2] {
-        self.model
-            .wheel_colliders
-            .map(|c| self.ground_force_on(c)[1])
+        self.step_contacts
+            .wheels_n_s
+            .map(|impulse| self.force_over_step(impulse)[1])
     }
 
-    /// Add the last physics step's ground contacts to the ledger.
+    /// Read the last physics step's ground contacts, for the ground truth, and add them to the
+    /// ledger.
     fn account_contacts(&mut self) {
         let dt = self.sim.physics_dt_s;
         for leg in 0..2 {
             let (impulse, slip_speed) =
                 self.ground_impulse_on(self.model.legs[leg].foot_collider, true);
+            self.step_contacts.feet_n_s[leg] = impulse;
             self.ledger.feet_normal_impulse_n_s[leg] += impulse[1];
             self.ledger.foot_slip_m += slip_speed * dt;
         }
-        for collider in self.model.wheel_colliders {
-            self.ledger.wheels_normal_impulse_n_s += self.ground_impulse_on(collider, false).0[1];
+        for (wheel, collider) in self.model.wheel_colliders.into_iter().enumerate() {
+            let impulse = self.ground_impulse_on(collider, false).0;
+            self.step_contacts.wheels_n_s[wheel] = impulse;
+            self.ledger.wheels_normal_impulse_n_s += impulse[1];
         }
     }
 
@@ -772,8 +790,10 @@ impl Simulator {
                 foot.rotation().angle() as f64,
             )
         });
-        let foot_normal_force_n =
-            [0, 1].map(|leg| self.ground_force_on(self.model.legs[leg].foot_collider)[1]);
+        let foot_normal_force_n = self
+            .step_contacts
+            .feet_n_s
+            .map(|impulse| self.force_over_step(impulse)[1]);
         // The force through the hands, from the cart side's momentum over the last physics
         // step: what changed it beyond gravity and the wheels' ground contacts came through
         // the hand joint, and the robot feels the opposite. (The joint's own `impulses` do not
@@ -785,7 +805,10 @@ impl Simulator {
         } else {
             let now = self.cart_side_momentum();
             let before = self.cart_side_momentum_before;
-            let wheels_n = self.model.wheel_colliders.map(|c| self.ground_force_on(c));
+            let wheels_n = self
+                .step_contacts
+                .wheels_n_s
+                .map(|impulse| self.force_over_step(impulse));
             let wheels_n = [
                 wheels_n[0][0] + wheels_n[1][0],
                 wheels_n[0][1] + wheels_n[1][1],
