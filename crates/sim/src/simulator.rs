@@ -196,10 +196,20 @@ fn ground_heights(robot: &RobotParams, sim: &SimParams, seed: u64) -> Option<Vec
     (a > 0.0).then(|| model::uneven_ground_heights(robot, a, seed ^ 0x6772_6f75_6e64))
 }
 
+/// An angle difference wrapped into (-pi, pi].
 fn wrap(angle: f64) -> f64 {
-    let a = (angle + std::f64::consts::PI).rem_euclid(std::f64::consts::TAU) - std::f64::consts::PI;
-    if a == -std::f64::consts::PI {
-        std::f64::consts::PI
+    use std::f64::consts::{PI, TAU};
+    let shifted = angle + PI;
+    // `rem_euclid` is a floating-point remainder (a libm `fmod`), and gives back its argument
+    // itself when that is already in [0, tau), as a joint angle nearly always is: skipped then,
+    // the same value bit for bit.
+    let a = if (0.0..TAU).contains(&shifted) {
+        shifted
+    } else {
+        shifted.rem_euclid(TAU)
+    } - PI;
+    if a == -PI {
+        PI
     } else {
         a
     }
@@ -958,5 +968,50 @@ impl Robot for Simulator {
     fn set_torque(&mut self, on: bool) -> Result<(), RobotError> {
         self.torque_on = on;
         Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::wrap;
+    use std::f64::consts::{PI, TAU};
+
+    /// `wrap` as it was written first, with the remainder always taken.
+    fn wrap_by_remainder(angle: f64) -> f64 {
+        let a = (angle + PI).rem_euclid(TAU) - PI;
+        if a == -PI {
+            PI
+        } else {
+            a
+        }
+    }
+
+    #[test]
+    fn wrap_gives_the_remainders_value_bit_for_bit() {
+        let mut angles = vec![
+            0.0,
+            -0.0,
+            PI,
+            -PI,
+            TAU,
+            -TAU,
+            PI - 1e-15,
+            -PI + 1e-15,
+            TAU - PI - 1e-16,
+            3.0 * PI,
+            -3.0 * PI,
+            f64::NAN,
+            f64::INFINITY,
+            1e300,
+        ];
+        // A spread of joint-angle differences, in range and out of it.
+        angles.extend((-40_000..=40_000).map(|k| k as f64 * 3.1e-4 + 1.7e-9));
+        for a in angles {
+            let (fast, slow) = (wrap(a), wrap_by_remainder(a));
+            assert!(
+                fast.to_bits() == slow.to_bits() || (fast.is_nan() && slow.is_nan()),
+                "wrap({a:e}) = {fast:e}, the remainder gives {slow:e}"
+            );
+        }
     }
 }
