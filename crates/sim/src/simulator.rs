@@ -48,6 +48,33 @@ struct Backlash {
     rotor_speed_rad_s: f64,
 }
 
+/// The angles (rad) of the bodies the encoders and the ground truth read, for one state of the
+/// world: taken with the readings at the end of a control period (an `atan2` each), and used
+/// again by the ground truth and by the next physics step's PID until the world moves.
+#[derive(Debug, Clone, Copy)]
+struct BodyAngles {
+    /// The powered bodies, in [`LegChain::bodies`] order (the torso first).
+    chain: [f64; CHAIN_BODIES],
+    arm: f64,
+    /// The body the hand holds (the cart frame itself when the bars are rigid).
+    handle: f64,
+    cart: f64,
+}
+
+impl BodyAngles {
+    /// The eight joint angles: each leg joint's child less its parent, the shoulder's arm
+    /// less torso, the hand's handle less arm, wrapped.
+    fn joint_angles_rad(&self) -> [f64; ENCODERS] {
+        let mut a = [0.0; ENCODERS];
+        for (angle, &(p, c)) in a.iter_mut().zip(&CHAIN_JOINTS) {
+            *angle = wrap(self.chain[c] - self.chain[p]);
+        }
+        a[SHOULDER] = wrap(self.arm - self.chain[0]);
+        a[HAND] = wrap(self.handle - self.arm);
+        a
+    }
+}
+
 /// The ground's impulse (normal and friction, world x and y, N s) on each foot (right, left)
 /// and each wheel (rear, front) over the last physics step: read once from rapier's contacts
 /// after the step, for the ledger, and kept for the ground truth's forces. Zero before the
@@ -171,6 +198,9 @@ pub struct Simulator {
     cart_side_momentum_before: [f64; 2],
     /// The ground's impulses over the last physics step, as the ledger took them.
     step_contacts: StepContacts,
+    /// The bodies' angles, while the world stands where they were taken (`None` once it has
+    /// moved).
+    angles: Option<BodyAngles>,
     pids: [Pid; LEG_JOINTS],
     backlash: [Backlash; LEG_JOINTS],
     voltages_v: [f64; LEG_JOINTS],
@@ -256,6 +286,7 @@ impl Simulator {
             start_hip_x_m: 0.0,
             cart_side_momentum_before: [0.0; 2],
             step_contacts: StepContacts::default(),
+            angles: None,
             pids,
             backlash: [Backlash::default(); LEG_JOINTS],
             voltages_v: [0.0; LEG_JOINTS],
@@ -300,6 +331,7 @@ impl Simulator {
         // Built at rest.
         self.cart_side_momentum_before = [0.0; 2];
         self.step_contacts = StepContacts::default();
+        self.angles = None;
         for pid in &mut self.pids {
             pid.reset();
         }
@@ -324,21 +356,25 @@ impl Simulator {
         self.world.bodies[h].rotation().angle() as f64
     }
 
-    /// Exact joint angle of leg joint `i` (child minus parent).
-    fn leg_joint_angle(&self, i: usize) -> f64 {
-        let (parent, child) = self.model.joint_bodies[i];
-        wrap(self.angle(child) - self.angle(parent))
+    /// The chain's angles, rad, as [`Self::chain_angles_and_speeds`] reads them.
+    fn chain_angles(&self) -> [f64; CHAIN_BODIES] {
+        self.chain.bodies.map(|h| self.angle(h))
+    }
+
+    /// The bodies' angles now: those taken with the last readings if the world has not moved
+    /// since, else read from rapier.
+    fn body_angles(&self) -> BodyAngles {
+        self.angles.unwrap_or_else(|| BodyAngles {
+            chain: self.chain_angles(),
+            arm: self.angle(self.model.arm),
+            handle: self.angle(self.model.handle),
+            cart: self.angle(self.model.cart),
+        })
     }
 
     /// The eight joint angles, unquantised.
     pub fn joint_angles_rad(&self) -> [f64; ENCODERS] {
-        let mut a = [0.0; ENCODERS];
-        for (i, angle) in a.iter_mut().enumerate().take(LEG_JOINTS) {
-            *angle = self.leg_joint_angle(i);
-        }
-        a[SHOULDER] = wrap(self.angle(self.model.arm) - self.angle(self.model.torso));
-        a[HAND] = wrap(self.angle(self.model.handle) - self.angle(self.model.arm));
-        a
+        self.body_angles().joint_angles_rad()
     }
 
     /// The bodies on the cart's side of the hand joint: handle (if sprung), frame, wheels.
@@ -377,6 +413,7 @@ impl Simulator {
         self.apply_due_pushes();
         self.cart_side_momentum_before = self.cart_side_momentum();
         self.world.step();
+        self.angles = None;
         self.account_electrics(&drives, &angvel, dt);
         self.physics_steps += 1;
         self.ledger.sim_s += dt;
@@ -397,14 +434,16 @@ impl Simulator {
 
     /// Angle (rad) and angular speed (rad/s) of every powered body, in chain order.
     fn chain_angles_and_speeds(&self) -> ([f64; CHAIN_BODIES], [f64; CHAIN_BODIES]) {
-        // One read of every powered body: its angle (an atan2, so worth doing once) and speed.
-        let mut angle = [0.0f64; CHAIN_BODIES];
-        let mut angvel = [0.0f64; CHAIN_BODIES];
-        for (k, &h) in self.chain.bodies.iter().enumerate() {
-            let b = &self.world.bodies[h];
-            angle[k] = b.rotation().angle() as f64;
-            angvel[k] = b.angvel() as f64;
-        }
+        // One read of every powered body: its angle (an atan2, so worth doing once, and not at
+        // all when the readings just took it) and speed.
+        let angle = match self.angles {
+            Some(a) => a.chain,
+            None => self.chain_angles(),
+        };
+        let angvel = self
+            .chain
+            .bodies
+            .map(|h| self.world.bodies[h].angvel() as f64);
         (angle, angvel)
     }
 
@@ -592,7 +631,9 @@ impl Simulator {
     /// What the sensors read now: quantised (and, with imperfections, noisy) encoders.
     fn readings(&mut self, energy_j: f64) -> Readings {
         let cpr = self.robot.encoder_counts_per_rev;
-        let angles = self.joint_angles_rad();
+        let body_angles = self.body_angles();
+        self.angles = Some(body_angles);
+        let angles = body_angles.joint_angles_rad();
         let mut counts = [0i32; ENCODERS];
         for (i, (count, angle)) in counts.iter_mut().zip(angles).enumerate() {
             *count = count_from_angle(angle - self.encoder_zero_rad(i), cpr);
@@ -789,6 +830,7 @@ impl Simulator {
         let bodies = &self.world.bodies;
         let torso = &bodies[self.model.torso];
         let hip = torso.translation();
+        let angles = self.body_angles();
         let dt = self.sim.physics_dt_s;
         let soles = [0, 1].map(|leg| {
             let foot = &bodies[self.model.legs[leg].foot];
@@ -840,14 +882,14 @@ impl Simulator {
             time_s: self.time_s(),
             hip_x_m: hip.x as f64,
             hip_y_m: hip.y as f64,
-            posture_rad: torso.rotation().angle() as f64,
-            joint_angles_rad: self.joint_angles_rad(),
+            posture_rad: angles.chain[0],
+            joint_angles_rad: angles.joint_angles_rad(),
             soles,
             foot_normal_force_n,
             hand_force_n,
             handle_x_m: handle.x as f64,
             handle_y_m: handle.y as f64,
-            cart_pitch_rad: self.angle(self.model.cart),
+            cart_pitch_rad: angles.cart,
         }
     }
 
