@@ -104,7 +104,8 @@ pub struct GroundTruth {
     /// Vertical ground reaction on each foot over the last physics step.
     pub foot_normal_force_n: [f64; 2],
     /// Force the cart exerts on the robot through the hands over the last physics step, world x
-    /// and y (positive y holds the robot up). Zero before the first step.
+    /// and y (positive y holds the robot up). Zero before the first step; not defined after a
+    /// control period that the simulation's divergence cut short.
     pub hand_force_n: [f64; 2],
     /// Handle axis position and the cart frame's pitch.
     pub handle_x_m: f64,
@@ -397,6 +398,13 @@ impl Simulator {
     /// Advance one physics step: PID (at its rate), motors, rapier, then the electrics along
     /// the step (see `crate::motor`, "Two rates").
     pub fn physics_step(&mut self) {
+        self.advance(true);
+    }
+
+    /// [`Self::physics_step`]; `for_hand_force` takes the cart side's momentum before it, which
+    /// only the ground truth's hand force reads, of the last physics step: `Robot::step` takes
+    /// it only before a control period's last step.
+    fn advance(&mut self, for_hand_force: bool) {
         self.take_due_targets();
         let dt = self.sim.physics_dt_s;
         let (angle, angvel) = self.chain_angles_and_speeds();
@@ -411,7 +419,9 @@ impl Simulator {
             b.add_torque(torque_nm as f32, false);
         }
         self.apply_due_pushes();
-        self.cart_side_momentum_before = self.cart_side_momentum();
+        if for_hand_force {
+            self.cart_side_momentum_before = self.cart_side_momentum();
+        }
         self.world.step();
         self.angles = None;
         self.account_electrics(&drives, &angvel, dt);
@@ -994,8 +1004,8 @@ impl Robot for Simulator {
         let due = self.physics_steps + self.latency_steps;
         self.pending.push_back((due, *targets));
         self.energy_j = 0.0;
-        for _ in 0..self.steps_per_control {
-            self.physics_step();
+        for k in 0..self.steps_per_control {
+            self.advance(k + 1 == self.steps_per_control);
             if let Some(what) = &self.diverged {
                 return Err(RobotError::Diverged {
                     time_s: self.time_s(),
