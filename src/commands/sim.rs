@@ -57,7 +57,12 @@ pub fn run(args: SimArgs, quiet: bool) -> Result<ExitCode> {
         steps,
         &mut targets,
         &mut table,
-        &mut || pb.inc(1),
+        // A hidden bar's `inc` still costs a clock read and its bookkeeping, every period.
+        &mut || {
+            if !quiet {
+                pb.inc(1)
+            }
+        },
     )?;
     pb.finish_and_clear();
     let wall = started.elapsed().as_secs_f64();
