@@ -74,3 +74,33 @@ pub fn write_tiny_torques(world: &mut PhysicsWorld, model: &Model, k: u64) {
         body.add_torque(tiny, false);
     }
 }
+
+/// The statue with each leg joint carrying its motor's winding as a rapier joint motor, as the
+/// simulator's joints do (`model::set_winding_damper`: the back-EMF's damping towards a zero
+/// no-load speed, bounded by the peak current's torque), set once. Only `examples/profile.rs`
+/// uses this and [`write_windings`].
+#[allow(dead_code)]
+pub fn statue_with_windings(robot: &RobotParams, sim: &SimParams) -> (PhysicsWorld, Model) {
+    let (mut world, m) = statue(robot, sim);
+    write_windings(&mut world, &m, robot, 0);
+    (world, m)
+}
+
+/// Write every leg joint's winding motor, as the simulator does each physics step, with a
+/// no-load speed of no consequence (alternating signs of 1 mrad/s at step `k`, so that it
+/// changes at every write).
+#[allow(dead_code)]
+pub fn write_windings(world: &mut PhysicsWorld, model: &Model, robot: &RobotParams, k: u64) {
+    let tiny = if k.is_multiple_of(2) { 1e-3 } else { -1e-3 };
+    for (i, &joint) in model.leg_joints.iter().enumerate() {
+        let j = robot.joint(biped_robot::joint_at(i).1);
+        let damper = biped_sim::motor::WindingDamper {
+            target_speed_rad_s: tiny,
+            damping_nm_s_per_rad: biped_sim::motor::back_emf_damping(&j.motor),
+            max_torque_nm: j.motor.gear_ratio
+                * j.motor.torque_constant_nm_per_a
+                * j.amplifier.peak_current_a,
+        };
+        model::set_winding_damper(world, joint, &damper);
+    }
+}
