@@ -6,7 +6,13 @@
 //! ```sh
 //! cargo bench --bench physics_accuracy
 //! BIPED_ACCURACY_CHECKPOINT=path/checkpoint.json BIPED_ACCURACY_WALKS=5 cargo bench --bench physics_accuracy
+//! BIPED_ACCURACY_SOLVER=1x10 cargo bench --bench physics_accuracy
 //! ```
+//!
+//! `BIPED_ACCURACY_SOLVER=SxP` walks the steps compared with rapier at `S` substeps of `P`
+//! Gauss-Seidel passes (`sim.solver_iterations`, `sim.solver_pgs_iterations`) instead of the
+//! checkpoint scenario's, the reference keeping the scenario's: a candidate solver setting
+//! measured against the same reference as the default.
 //!
 //! A bench target rather than a `biped` command: it is a measurement of the simulator for its
 //! developers, not something a user of the robot runs, and `cargo bench` builds and runs it
@@ -120,9 +126,36 @@ struct Walk {
     weight_balance_error: f64,
 }
 
-fn walk(checkpoint: &Checkpoint, physics_dt_s: f64, seed: u64) -> Result<Walk, String> {
+/// `BIPED_ACCURACY_SOLVER`'s substeps and passes, if it is set.
+fn candidate_solver() -> Result<Option<(u32, u32)>, String> {
+    let Ok(v) = std::env::var("BIPED_ACCURACY_SOLVER") else {
+        return Ok(None);
+    };
+    let parsed = v
+        .split_once('x')
+        .and_then(|(s, p)| Some((s.parse().ok()?, p.parse().ok()?)));
+    match parsed {
+        Some(sp) => Ok(Some(sp)),
+        None => Err(format!(
+            "BIPED_ACCURACY_SOLVER={v}: expected SUBSTEPSxPASSES, e.g. 1x10"
+        )),
+    }
+}
+
+/// One walk at `physics_dt_s`; `solver`, if given, overrides the scenario's substeps and
+/// passes.
+fn walk(
+    checkpoint: &Checkpoint,
+    physics_dt_s: f64,
+    solver: Option<(u32, u32)>,
+    seed: u64,
+) -> Result<Walk, String> {
     let mut scenario = checkpoint.scenario.clone();
     scenario.sim.physics_dt_s = physics_dt_s;
+    if let Some((substeps, passes)) = solver {
+        scenario.sim.solver_iterations = substeps;
+        scenario.sim.solver_pgs_iterations = passes;
+    }
     scenario
         .validate(&format!("the scenario at a {physics_dt_s} s step"))
         .map_err(|e| e.to_string())?;
@@ -287,11 +320,29 @@ fn main() -> ExitCode {
         checkpoint.seed,
         checkpoint.scenario.learning.target_walk_s
     );
+    let candidate = match candidate_solver() {
+        Ok(c) => c,
+        Err(e) => {
+            eprintln!("error: {e}");
+            return ExitCode::FAILURE;
+        }
+    };
+    let sim = &checkpoint.scenario.sim;
+    println!(
+        "rapier: {} substeps of {} Gauss-Seidel passes at the reference, {} at the steps compared",
+        sim.solver_iterations,
+        sim.solver_pgs_iterations,
+        match candidate {
+            Some((s, p)) => format!("{s} substeps of {p} passes (BIPED_ACCURACY_SOLVER)"),
+            None => "the same".to_string(),
+        }
+    );
     println!("load average before: {}", load_average());
     // runs[step][walk]
     let mut runs: Vec<Vec<Walk>> = Vec::new();
     let mut any_fell = false;
-    for &dt in &STEPS_S {
+    for (step, &dt) in STEPS_S.iter().enumerate() {
+        let solver = candidate.filter(|_| step + 1 < STEPS_S.len());
         let mut at_dt = Vec::new();
         for n in 0..walks {
             let seed = if n == 0 {
@@ -299,7 +350,7 @@ fn main() -> ExitCode {
             } else {
                 episode_seed(checkpoint.seed, n)
             };
-            match walk(&checkpoint, dt, seed) {
+            match walk(&checkpoint, dt, solver, seed) {
                 Ok(w) => {
                     println!(
                         "  step {:.2} ms, walk {n} (seed {seed}): {} {:.1} s in {:.2} s of wall time \
