@@ -4,6 +4,7 @@
 #
 #   bench/mujoco/compare.sh            # 3 rounds
 #   ROUNDS=5 SECONDS_PER_LOOP=5 PYTHON=/path/to/python bench/mujoco/compare.sh
+#   SIM_ARGS="--scenario candidate.json" bench/mujoco/compare.sh   # our side on another scenario
 #
 # Each round runs, back to back, `biped sim --controller stand --duration 300` and `biped sim
 # --controller sway --duration 120` (the whole simulator: PID loops, motors, rapier, encoders,
@@ -22,6 +23,7 @@ root="$(cd "$here/../.." && pwd)"
 python="${PYTHON:-/work/venv/bin/python}"
 rounds="${ROUNDS:-3}"
 seconds="${SECONDS_PER_LOOP:-3}"
+read -r -a sim_args <<< "${SIM_ARGS:-}"
 target="${CARGO_TARGET_DIR:-$root/target}"
 biped="$target/release/biped"
 
@@ -31,10 +33,13 @@ trap 'rm -rf "$work"' EXIT
 
 echo "machine: $(nproc) cores, $(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2 | sed 's/^ //')"
 echo "rustc: $(rustc --version); $("$python" --version 2>&1)"
+echo "our side: biped sim ${SIM_ARGS:-(the embedded paper scenario)}"
 echo "load average before: $(cut -d' ' -f1-3 /proc/loadavg)"
 for r in $(seq 1 "$rounds"); do
-    "$biped" --quiet sim --controller stand --duration 300 --seed 1 --out "$work/stand-$r" 2>/dev/null
-    "$biped" --quiet sim --controller sway --duration 120 --seed 1 --out "$work/sway-$r" 2>/dev/null
+    "$biped" --quiet sim "${sim_args[@]}" --controller stand --duration 300 --seed 1 \
+        --out "$work/stand-$r" 2>/dev/null
+    "$biped" --quiet sim "${sim_args[@]}" --controller sway --duration 120 --seed 1 \
+        --out "$work/sway-$r" 2>/dev/null
     "$python" "$here/walker2d_rtf.py" --seconds "$seconds" > "$work/mujoco-$r.json"
     echo "round $r done, load average $(cut -d' ' -f1 /proc/loadavg)"
 done
