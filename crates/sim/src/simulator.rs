@@ -48,6 +48,43 @@ struct Backlash {
     rotor_speed_rad_s: f64,
 }
 
+/// The angles (rad) of the bodies the encoders and the ground truth read, for one state of the
+/// world: taken with the readings at the end of a control period (an `atan2` each), and used
+/// again by the ground truth and by the next physics step's PID until the world moves.
+#[derive(Debug, Clone, Copy)]
+struct BodyAngles {
+    /// The powered bodies, in [`LegChain::bodies`] order (the torso first).
+    chain: [f64; CHAIN_BODIES],
+    arm: f64,
+    /// The body the hand holds (the cart frame itself when the bars are rigid).
+    handle: f64,
+    cart: f64,
+}
+
+impl BodyAngles {
+    /// The eight joint angles: each leg joint's child less its parent, the shoulder's arm
+    /// less torso, the hand's handle less arm, wrapped.
+    fn joint_angles_rad(&self) -> [f64; ENCODERS] {
+        let mut a = [0.0; ENCODERS];
+        for (angle, &(p, c)) in a.iter_mut().zip(&CHAIN_JOINTS) {
+            *angle = wrap(self.chain[c] - self.chain[p]);
+        }
+        a[SHOULDER] = wrap(self.arm - self.chain[0]);
+        a[HAND] = wrap(self.handle - self.arm);
+        a
+    }
+}
+
+/// The ground's impulse (normal and friction, world x and y, N s) on each foot (right, left)
+/// and each wheel (rear, front) over the last physics step: read once from rapier's contacts
+/// after the step, for the ledger, and kept for the ground truth's forces. Zero before the
+/// first step.
+#[derive(Debug, Clone, Copy, Default)]
+struct StepContacts {
+    feet_n_s: [[f64; 2]; 2],
+    wheels_n_s: [[f64; 2]; 2],
+}
+
 /// Everything the simulator knows that a real robot's sensors do not tell: for evaluation and
 /// tests only, never for the learner.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -67,7 +104,8 @@ pub struct GroundTruth {
     /// Vertical ground reaction on each foot over the last physics step.
     pub foot_normal_force_n: [f64; 2],
     /// Force the cart exerts on the robot through the hands over the last physics step, world x
-    /// and y (positive y holds the robot up). Zero before the first step.
+    /// and y (positive y holds the robot up). Zero before the first step; not defined after a
+    /// control period that the simulation's divergence cut short.
     pub hand_force_n: [f64; 2],
     /// Handle axis position and the cart frame's pitch.
     pub handle_x_m: f64,
@@ -159,6 +197,11 @@ pub struct Simulator {
     start_hip_x_m: f64,
     /// Momentum of the cart side before the last physics step, for the hand force.
     cart_side_momentum_before: [f64; 2],
+    /// The ground's impulses over the last physics step, as the ledger took them.
+    step_contacts: StepContacts,
+    /// The bodies' angles, while the world stands where they were taken (`None` once it has
+    /// moved).
+    angles: Option<BodyAngles>,
     pids: [Pid; LEG_JOINTS],
     backlash: [Backlash; LEG_JOINTS],
     voltages_v: [f64; LEG_JOINTS],
@@ -184,10 +227,20 @@ fn ground_heights(robot: &RobotParams, sim: &SimParams, seed: u64) -> Option<Vec
     (a > 0.0).then(|| model::uneven_ground_heights(robot, a, seed ^ 0x6772_6f75_6e64))
 }
 
+/// An angle difference wrapped into (-pi, pi].
 fn wrap(angle: f64) -> f64 {
-    let a = (angle + std::f64::consts::PI).rem_euclid(std::f64::consts::TAU) - std::f64::consts::PI;
-    if a == -std::f64::consts::PI {
-        std::f64::consts::PI
+    use std::f64::consts::{PI, TAU};
+    let shifted = angle + PI;
+    // `rem_euclid` is a floating-point remainder (a libm `fmod`), and gives back its argument
+    // itself when that is already in [0, tau), as a joint angle nearly always is: skipped then,
+    // the same value bit for bit.
+    let a = if (0.0..TAU).contains(&shifted) {
+        shifted
+    } else {
+        shifted.rem_euclid(TAU)
+    } - PI;
+    if a == -PI {
+        PI
     } else {
         a
     }
@@ -233,6 +286,8 @@ impl Simulator {
             ground_seed: seed,
             start_hip_x_m: 0.0,
             cart_side_momentum_before: [0.0; 2],
+            step_contacts: StepContacts::default(),
+            angles: None,
             pids,
             backlash: [Backlash::default(); LEG_JOINTS],
             voltages_v: [0.0; LEG_JOINTS],
@@ -276,6 +331,8 @@ impl Simulator {
         self.chain = LegChain::of(&self.model);
         // Built at rest.
         self.cart_side_momentum_before = [0.0; 2];
+        self.step_contacts = StepContacts::default();
+        self.angles = None;
         for pid in &mut self.pids {
             pid.reset();
         }
@@ -300,21 +357,25 @@ impl Simulator {
         self.world.bodies[h].rotation().angle() as f64
     }
 
-    /// Exact joint angle of leg joint `i` (child minus parent).
-    fn leg_joint_angle(&self, i: usize) -> f64 {
-        let (parent, child) = self.model.joint_bodies[i];
-        wrap(self.angle(child) - self.angle(parent))
+    /// The chain's angles, rad, as [`Self::chain_angles_and_speeds`] reads them.
+    fn chain_angles(&self) -> [f64; CHAIN_BODIES] {
+        self.chain.bodies.map(|h| self.angle(h))
+    }
+
+    /// The bodies' angles now: those taken with the last readings if the world has not moved
+    /// since, else read from rapier.
+    fn body_angles(&self) -> BodyAngles {
+        self.angles.unwrap_or_else(|| BodyAngles {
+            chain: self.chain_angles(),
+            arm: self.angle(self.model.arm),
+            handle: self.angle(self.model.handle),
+            cart: self.angle(self.model.cart),
+        })
     }
 
     /// The eight joint angles, unquantised.
     pub fn joint_angles_rad(&self) -> [f64; ENCODERS] {
-        let mut a = [0.0; ENCODERS];
-        for (i, angle) in a.iter_mut().enumerate().take(LEG_JOINTS) {
-            *angle = self.leg_joint_angle(i);
-        }
-        a[SHOULDER] = wrap(self.angle(self.model.arm) - self.angle(self.model.torso));
-        a[HAND] = wrap(self.angle(self.model.handle) - self.angle(self.model.arm));
-        a
+        self.body_angles().joint_angles_rad()
     }
 
     /// The bodies on the cart's side of the hand joint: handle (if sprung), frame, wheels.
@@ -337,6 +398,13 @@ impl Simulator {
     /// Advance one physics step: PID (at its rate), motors, rapier, then the electrics along
     /// the step (see `crate::motor`, "Two rates").
     pub fn physics_step(&mut self) {
+        self.advance(true);
+    }
+
+    /// [`Self::physics_step`]; `for_hand_force` takes the cart side's momentum before it, which
+    /// only the ground truth's hand force reads, of the last physics step: `Robot::step` takes
+    /// it only before a control period's last step.
+    fn advance(&mut self, for_hand_force: bool) {
         self.take_due_targets();
         let dt = self.sim.physics_dt_s;
         let (angle, angvel) = self.chain_angles_and_speeds();
@@ -351,8 +419,11 @@ impl Simulator {
             b.add_torque(torque_nm as f32, false);
         }
         self.apply_due_pushes();
-        self.cart_side_momentum_before = self.cart_side_momentum();
+        if for_hand_force {
+            self.cart_side_momentum_before = self.cart_side_momentum();
+        }
         self.world.step();
+        self.angles = None;
         self.account_electrics(&drives, &angvel, dt);
         self.physics_steps += 1;
         self.ledger.sim_s += dt;
@@ -373,14 +444,16 @@ impl Simulator {
 
     /// Angle (rad) and angular speed (rad/s) of every powered body, in chain order.
     fn chain_angles_and_speeds(&self) -> ([f64; CHAIN_BODIES], [f64; CHAIN_BODIES]) {
-        // One read of every powered body: its angle (an atan2, so worth doing once) and speed.
-        let mut angle = [0.0f64; CHAIN_BODIES];
-        let mut angvel = [0.0f64; CHAIN_BODIES];
-        for (k, &h) in self.chain.bodies.iter().enumerate() {
-            let b = &self.world.bodies[h];
-            angle[k] = b.rotation().angle() as f64;
-            angvel[k] = b.angvel() as f64;
-        }
+        // One read of every powered body: its angle (an atan2, so worth doing once, and not at
+        // all when the readings just took it) and speed.
+        let angle = match self.angles {
+            Some(a) => a.chain,
+            None => self.chain_angles(),
+        };
+        let angvel = self
+            .chain
+            .bodies
+            .map(|h| self.world.bodies[h].angvel() as f64);
         (angle, angvel)
     }
 
@@ -568,7 +641,9 @@ impl Simulator {
     /// What the sensors read now: quantised (and, with imperfections, noisy) encoders.
     fn readings(&mut self, energy_j: f64) -> Readings {
         let cpr = self.robot.encoder_counts_per_rev;
-        let angles = self.joint_angles_rad();
+        let body_angles = self.body_angles();
+        self.angles = Some(body_angles);
+        let angles = body_angles.joint_angles_rad();
         let mut counts = [0i32; ENCODERS];
         for (i, (count, angle)) in counts.iter_mut().zip(angles).enumerate() {
             *count = count_from_angle(angle - self.encoder_zero_rad(i), cpr);
@@ -600,6 +675,11 @@ impl Simulator {
     fn ground_impulse_on(&self, collider: ColliderHandle, slip: bool) -> ([f64; 2], f64) {
         let mut impulse = [0.0f64; 2];
         let (mut slip_weighted, mut normal_total) = (0.0, 0.0);
+        // The collider and its body, looked up once (for the slip), not at every point.
+        let own = slip.then(|| {
+            let own = &self.world.colliders[collider];
+            (own, own.parent().map(|b| &self.world.bodies[b]))
+        });
         for &ground in &self.model.ground_colliders {
             let Some(pair) = self.world.narrow_phase.contact_pair(collider, ground) else {
                 continue;
@@ -620,11 +700,7 @@ impl Simulator {
                     );
                     impulse[0] += sign * (-nx * i_n + ny * i_t);
                     impulse[1] += sign * (-ny * i_n - nx * i_t);
-                    if slip && i_n > 0.0 {
-                        let own = &self.world.colliders[collider];
-                        let Some(body) = own.parent().map(|b| &self.world.bodies[b]) else {
-                            continue;
-                        };
+                    if let Some((own, Some(body))) = own.filter(|_| i_n > 0.0) {
                         let local = if first {
                             point.local_p1
                         } else {
@@ -646,33 +722,36 @@ impl Simulator {
         (impulse, speed)
     }
 
-    /// The ground's force on a collider over the last physics step, world x and y.
-    fn ground_force_on(&self, collider: ColliderHandle) -> [f64; 2] {
+    /// The force of an impulse over the last physics step, world x and y.
+    fn force_over_step(&self, impulse_n_s: [f64; 2]) -> [f64; 2] {
         let dt = self.sim.physics_dt_s;
-        let (impulse, _) = self.ground_impulse_on(collider, false);
-        [impulse[0] / dt, impulse[1] / dt]
+        [impulse_n_s[0] / dt, impulse_n_s[1] / dt]
     }
 
     /// The ground's force along its normal (world y) on the rear and the front wheel over the
     /// last physics step, N: ground truth, for evaluation and tests (the weight the cart's
     /// wheels carry; `GroundTruth::foot_normal_force_n` is the feet's).
     pub fn wheel_normal_forces_n(&self) -> [f64; 2] {
-        self.model
-            .wheel_colliders
-            .map(|c| self.ground_force_on(c)[1])
+        self.step_contacts
+            .wheels_n_s
+            .map(|impulse| self.force_over_step(impulse)[1])
     }
 
-    /// Add the last physics step's ground contacts to the ledger.
+    /// Read the last physics step's ground contacts, for the ground truth, and add them to the
+    /// ledger.
     fn account_contacts(&mut self) {
         let dt = self.sim.physics_dt_s;
         for leg in 0..2 {
             let (impulse, slip_speed) =
                 self.ground_impulse_on(self.model.legs[leg].foot_collider, true);
+            self.step_contacts.feet_n_s[leg] = impulse;
             self.ledger.feet_normal_impulse_n_s[leg] += impulse[1];
             self.ledger.foot_slip_m += slip_speed * dt;
         }
-        for collider in self.model.wheel_colliders {
-            self.ledger.wheels_normal_impulse_n_s += self.ground_impulse_on(collider, false).0[1];
+        for (wheel, collider) in self.model.wheel_colliders.into_iter().enumerate() {
+            let impulse = self.ground_impulse_on(collider, false).0;
+            self.step_contacts.wheels_n_s[wheel] = impulse;
+            self.ledger.wheels_normal_impulse_n_s += impulse[1];
         }
     }
 
@@ -761,6 +840,7 @@ impl Simulator {
         let bodies = &self.world.bodies;
         let torso = &bodies[self.model.torso];
         let hip = torso.translation();
+        let angles = self.body_angles();
         let dt = self.sim.physics_dt_s;
         let soles = [0, 1].map(|leg| {
             let foot = &bodies[self.model.legs[leg].foot];
@@ -772,8 +852,10 @@ impl Simulator {
                 foot.rotation().angle() as f64,
             )
         });
-        let foot_normal_force_n =
-            [0, 1].map(|leg| self.ground_force_on(self.model.legs[leg].foot_collider)[1]);
+        let foot_normal_force_n = self
+            .step_contacts
+            .feet_n_s
+            .map(|impulse| self.force_over_step(impulse)[1]);
         // The force through the hands, from the cart side's momentum over the last physics
         // step: what changed it beyond gravity and the wheels' ground contacts came through
         // the hand joint, and the robot feels the opposite. (The joint's own `impulses` do not
@@ -785,7 +867,10 @@ impl Simulator {
         } else {
             let now = self.cart_side_momentum();
             let before = self.cart_side_momentum_before;
-            let wheels_n = self.model.wheel_colliders.map(|c| self.ground_force_on(c));
+            let wheels_n = self
+                .step_contacts
+                .wheels_n_s
+                .map(|impulse| self.force_over_step(impulse));
             let wheels_n = [
                 wheels_n[0][0] + wheels_n[1][0],
                 wheels_n[0][1] + wheels_n[1][1],
@@ -807,14 +892,14 @@ impl Simulator {
             time_s: self.time_s(),
             hip_x_m: hip.x as f64,
             hip_y_m: hip.y as f64,
-            posture_rad: torso.rotation().angle() as f64,
-            joint_angles_rad: self.joint_angles_rad(),
+            posture_rad: angles.chain[0],
+            joint_angles_rad: angles.joint_angles_rad(),
             soles,
             foot_normal_force_n,
             hand_force_n,
             handle_x_m: handle.x as f64,
             handle_y_m: handle.y as f64,
-            cart_pitch_rad: self.angle(self.model.cart),
+            cart_pitch_rad: angles.cart,
         }
     }
 
@@ -919,8 +1004,8 @@ impl Robot for Simulator {
         let due = self.physics_steps + self.latency_steps;
         self.pending.push_back((due, *targets));
         self.energy_j = 0.0;
-        for _ in 0..self.steps_per_control {
-            self.physics_step();
+        for k in 0..self.steps_per_control {
+            self.advance(k + 1 == self.steps_per_control);
             if let Some(what) = &self.diverged {
                 return Err(RobotError::Diverged {
                     time_s: self.time_s(),
@@ -935,5 +1020,50 @@ impl Robot for Simulator {
     fn set_torque(&mut self, on: bool) -> Result<(), RobotError> {
         self.torque_on = on;
         Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::wrap;
+    use std::f64::consts::{PI, TAU};
+
+    /// `wrap` as it was written first, with the remainder always taken.
+    fn wrap_by_remainder(angle: f64) -> f64 {
+        let a = (angle + PI).rem_euclid(TAU) - PI;
+        if a == -PI {
+            PI
+        } else {
+            a
+        }
+    }
+
+    #[test]
+    fn wrap_gives_the_remainders_value_bit_for_bit() {
+        let mut angles = vec![
+            0.0,
+            -0.0,
+            PI,
+            -PI,
+            TAU,
+            -TAU,
+            PI - 1e-15,
+            -PI + 1e-15,
+            TAU - PI - 1e-16,
+            3.0 * PI,
+            -3.0 * PI,
+            f64::NAN,
+            f64::INFINITY,
+            1e300,
+        ];
+        // A spread of joint-angle differences, in range and out of it.
+        angles.extend((-40_000..=40_000).map(|k| k as f64 * 3.1e-4 + 1.7e-9));
+        for a in angles {
+            let (fast, slow) = (wrap(a), wrap_by_remainder(a));
+            assert!(
+                fast.to_bits() == slow.to_bits() || (fast.is_nan() && slow.is_nan()),
+                "wrap({a:e}) = {fast:e}, the remainder gives {slow:e}"
+            );
+        }
     }
 }
