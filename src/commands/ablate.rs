@@ -20,7 +20,11 @@
 //! unbounded, `actor.episode_search.trust_region_rad` = 0); `no_guardian_reinforcement` (the
 //! posture and height guardians' eq. (1) off, `posture.alpha` = `height.alpha` = 0: they keep
 //! what pre-training taught them); `randomised` (beyond the paper: the learning episodes walk
-//! changed robots and worlds, `learning.randomised`, see `biped_control::randomise`).
+//! changed robots and worlds, `learning.randomised`, see `biped_control::randomise`);
+//! `foot_placement` (beyond the paper: foot placement from the body's lean with its gains
+//! learned, as `scenarios/foot-placement.json` learns it, randomised learning included, see
+//! `biped_control::foot_placement`); `no_foot_placement` (foot placement off, everything else
+//! as given: from the foot placement scenario, what the feedback itself adds).
 //!
 //! Every run's final controller is walked frozen afterwards (`super::outcome`): cost of
 //! transport, obstacle hits per step and, with `--robustness-episodes`, the robustness
@@ -42,7 +46,7 @@ use biped_control::Scenario;
 use serde::{Deserialize, Serialize};
 use std::process::ExitCode;
 
-pub const VARIANTS: [&str; 13] = [
+pub const VARIANTS: [&str; 15] = [
     "paper",
     "no_guardian_pretraining",
     "no_cpg_pretraining",
@@ -56,6 +60,8 @@ pub const VARIANTS: [&str; 13] = [
     "no_trust_region",
     "no_guardian_reinforcement",
     "randomised",
+    "foot_placement",
+    "no_foot_placement",
 ];
 
 /// The scenario of a variant, or an error for an unknown name.
@@ -94,6 +100,9 @@ pub fn variant(base: &Scenario, name: &str) -> Result<Scenario> {
         }
         // A named option beyond the paper: learning episodes on changed robots and worlds.
         "randomised" => s.learning.randomised.enabled = true,
+        // Beyond the paper: feedback inside the posture band (`biped_control::foot_placement`).
+        "foot_placement" => s = s.with_foot_placement(),
+        "no_foot_placement" => s.foot_placement.enabled = false,
         other => bail!(
             "unknown variant `{other}`; the variants are {}",
             VARIANTS.join(", ")

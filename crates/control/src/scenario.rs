@@ -875,6 +875,11 @@ pub const PAPER_LABEL: &str = "<embedded scenarios/paper.json>";
 pub const HARDWARE_JSON: &str = include_str!("../../../scenarios/hardware.json");
 /// How errors name the embedded hardware scenario.
 pub const HARDWARE_LABEL: &str = "<embedded scenarios/hardware.json>";
+/// The shipped foot placement option, `scenarios/foot-placement.json` (for `biped ablate`'s
+/// `foot_placement` variant).
+pub const FOOT_PLACEMENT_JSON: &str = include_str!("../../../scenarios/foot-placement.json");
+/// How errors name it.
+pub const FOOT_PLACEMENT_LABEL: &str = "<embedded scenarios/foot-placement.json>";
 
 impl Scenario {
     /// Parse and validate a scenario; `label` names the file in errors.
@@ -897,6 +902,17 @@ impl Scenario {
         s.bang_bang.enabled = true;
         // The real robot is the one robot it is: no randomised episodes.
         s.learning.randomised.enabled = false;
+        s
+    }
+
+    /// This scenario with foot placement learned as `scenarios/foot-placement.json` learns
+    /// it: that scenario's `foot_placement` section and its randomised learning.
+    pub fn with_foot_placement(&self) -> Scenario {
+        let shipped = Scenario::from_json(FOOT_PLACEMENT_LABEL, FOOT_PLACEMENT_JSON)
+            .expect("the shipped foot placement scenario is valid (a test checks it)");
+        let mut s = self.clone();
+        s.foot_placement = shipped.foot_placement;
+        s.learning.randomised = shipped.learning.randomised;
         s
     }
 
@@ -1075,6 +1091,31 @@ mod tests {
         let mut v: serde_json::Value = serde_json::from_str(PAPER_JSON).unwrap();
         edit(&mut v);
         Scenario::from_json("test.json", &v.to_string())
+    }
+
+    #[test]
+    fn the_foot_placement_option_is_the_paper_with_its_two_sections() {
+        let paper = Scenario::paper();
+        assert!(
+            !paper.foot_placement.enabled,
+            "off in the paper's architecture"
+        );
+        let shipped = Scenario::from_json(FOOT_PLACEMENT_LABEL, FOOT_PLACEMENT_JSON).unwrap();
+        assert!(shipped.foot_placement.enabled);
+        assert_eq!(
+            shipped.foot_placement.initial_gains, [0.0; 3],
+            "nothing hand-set"
+        );
+        assert!(shipped.learning.randomised.enabled);
+        let mut variant = paper.with_foot_placement();
+        assert_eq!(variant.foot_placement, shipped.foot_placement);
+        assert_eq!(variant.learning.randomised, shipped.learning.randomised);
+        // Apart from those two sections (and its name and words), the shipped file is the
+        // paper scenario.
+        variant.name = shipped.name.clone();
+        variant.description = shipped.description.clone();
+        variant.why = shipped.why.clone();
+        assert_eq!(variant, shipped);
     }
 
     #[test]

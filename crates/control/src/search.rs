@@ -413,7 +413,10 @@ mod tests {
         fp.begin_episode();
         let minus = fp.step_length_change_m(-0.1, 0.01, false);
         // Antithetic around the gains' own change, 0.1 m (1.0 m/rad x 0.1 rad).
-        assert!((plus + minus - 0.2).abs() < 1e-12, "antithetic: {plus} {minus}");
+        assert!(
+            (plus + minus - 0.2).abs() < 1e-12,
+            "antithetic: {plus} {minus}"
+        );
         with.end(&mut c1, Some(&mut fp), -1.0).unwrap();
         // The +eps side was better: the learned gains now move the step the +eps way.
         fp.begin_episode();
