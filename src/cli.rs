@@ -38,7 +38,8 @@ pub enum Command {
     /// Walk a learned controller with learning off and draw and measure the walk.
     Eval(EvalArgs),
     /// Regenerate every data figure of the paper (11, 13-27) from one scenario and seed, as CSV
-    /// and PNG with an index.md beside the paper's captions (`--only` picks some).
+    /// and PNG with an index.md beside the paper's captions, and ours beside them (28: the
+    /// posture on a +2 degree slope); `--only` picks some.
     Figures(FiguresArgs),
     /// Emulate a robot behind a pseudo-terminal: prints the port path, then serves the wire
     /// protocol to one host (with --serve, to host after host).
@@ -280,7 +281,7 @@ pub struct EvalArgs {
 
 #[derive(Args, Debug)]
 pub struct FiguresArgs {
-    /// Comma-separated figure numbers to make (11, 13-27); only the stages they need are
+    /// Comma-separated figure numbers to make (11, 13-27, 28); only the stages they need are
     /// run. Default: all of them (pre-training, learning in simulation, the frozen walk and
     /// the hardware phase on an in-process emulated robot), with an index.md.
     #[arg(long, value_delimiter = ',')]

@@ -7,9 +7,10 @@ mod util;
 use std::path::Path;
 use util::*;
 
-/// Every data figure of the paper: 11 and 13-27 (12 is a diagram).
-const ALL: [u32; 16] = [
-    11, 13, 14, 15, 16, 17, 18, 19, 20, 21, 22, 23, 24, 25, 26, 27,
+/// Every data figure of the paper: 11 and 13-27 (12 is a diagram), and ours beside them, 28
+/// (the frozen walk's posture on a +2 degree slope).
+const ALL: [u32; 17] = [
+    11, 13, 14, 15, 16, 17, 18, 19, 20, 21, 22, 23, 24, 25, 26, 27, 28,
 ];
 
 /// The CSV files of a figures directory, by name, with their bytes.
@@ -118,6 +119,58 @@ fn every_figure_from_one_command_deterministic() {
         .next()
         .unwrap()
         .ends_with("pretrained_cpg_hip_rad"));
+    // Figure 28: the paper's controller has no feedback to switch off, so one walk.
+    let fig28 = std::fs::read_to_string(a.join("fig28.csv")).unwrap();
+    assert_eq!(
+        fig28.lines().next().unwrap(),
+        "t_s,posture_as_learned_rad,threshold_rad,minus_threshold_rad"
+    );
+    assert!(text.contains("Figure 28 is ours, not the paper's"));
+}
+
+/// Figure 28 of a controller with foot placement walks the slope twice, with the feedback and
+/// without it; the walk without it is the walk of the same controller with the option off.
+#[test]
+fn figure_28_walks_the_slope_with_and_without_foot_placement() {
+    let dir = scratch("figures-slope");
+    let mut v: serde_json::Value =
+        serde_json::from_str(include_str!("../scenarios/foot-placement.json")).unwrap();
+    v["learning"]["max_sim_hours"] = 0.02.into();
+    let scenario = dir.join("fp.json");
+    std::fs::write(&scenario, serde_json::to_string_pretty(&v).unwrap()).unwrap();
+    let o = run(
+        &dir,
+        &[
+            "figures",
+            "--only",
+            "28",
+            "--scenario",
+            scenario.to_str().unwrap(),
+            "--out",
+            "f",
+        ],
+    );
+    assert!(o.status.success(), "{}", stderr(&o));
+    let fig28 = std::fs::read_to_string(dir.join("f/fig28.csv")).unwrap();
+    let mut lines = fig28.lines();
+    assert_eq!(
+        lines.next().unwrap(),
+        "t_s,posture_as_learned_rad,posture_without_foot_placement_rad,threshold_rad,minus_threshold_rad"
+    );
+    let rows: Vec<Vec<f64>> = lines
+        .map(|l| l.split(',').map(|x| x.parse().unwrap()).collect())
+        .collect();
+    assert!(rows.len() > 10, "{fig28}");
+    // The two walks start alike (the feedback is zero until the posture moves) and part.
+    assert_eq!(rows[0][1], rows[0][2]);
+    assert!(rows
+        .iter()
+        .any(|r| r[1] != r[2] && r[1].is_finite() && r[2].is_finite()));
+    let text = std::fs::read_to_string(dir.join("f/index.md")).unwrap();
+    assert!(
+        text.contains("`posture_without_foot_placement_rad`"),
+        "{text}"
+    );
 }
 
 /// Figure 14 made in-process is the run `learn --hw` makes over a pseudo-terminal against
@@ -189,7 +242,7 @@ fn bad_figure_numbers_are_refused() {
     let dir = scratch("figures-bad");
     for (only, named) in [
         ("12", "block diagram"),
-        ("28", "no data figure 28"),
+        ("29", "no data figure 29"),
         ("11,0", "no data figure 0"),
         ("x", "invalid digit"),
     ] {

@@ -9,7 +9,9 @@
 //! - pre-training (section 4.1, `biped pretrain`), whose CPG is the "pre-trained" curve of
 //!   Figures 19-21;
 //! - learning in simulation (section 4.2, `biped learn --sim`): Figures 13 and 24;
-//! - the frozen evaluation walk (learning off, sigma 0, `biped eval`): Figures 15-23;
+//! - the frozen evaluation walk (learning off, sigma 0, `biped eval`): Figures 15-23, and our
+//!   Figure 28 beside them (the frozen walk's posture on a +2 degree slope, with and, for a
+//!   controller with foot placement, without its feedback);
 //! - the hardware phase (section 4.3, `biped learn --hw`) on the emulated robot of
 //!   `scenarios/hardware.json` (`biped emulate`), here in this process: `SerialRobot` speaks
 //!   the wire protocol to an `Emulator` through `biped_hw::EmulatorLink` instead of a pty,
@@ -31,7 +33,7 @@ use biped_control::scenario::PretrainScope;
 use biped_control::{Controller, Scenario};
 use biped_eval::{
     checkpoint_controller, checkpoint_schedule, learned_command_figures, learning_figures,
-    walk_recorded, weight_n, RecordingSim, PLOT_WINDOW_S,
+    slope_posture_figure, walk_recorded, weight_n, RecordingSim, PLOT_WINDOW_S, SLOPE_FIGURE_DEG,
 };
 use biped_hw::{Emulator, EmulatorLink, EmulatorOptions, SerialOptions, SerialRobot};
 use biped_report::{Panel, PlotSpec, Table};
@@ -45,6 +47,10 @@ use std::time::Instant;
 pub const DATA_FIGURES: [u32; 16] = [
     11, 13, 14, 15, 16, 17, 18, 19, 20, 21, 22, 23, 24, 25, 26, 27,
 ];
+
+/// Our figure beside the paper's, numbered after them: 28, the frozen walk's posture on a +2
+/// degree slope, with and (for a controller with foot placement) without its feedback.
+pub const SLOPE_FIGURE: u32 = 28;
 
 /// The paper's caption of each figure, and what its text says the figure shows (short
 /// quotations of Benbrahim & Franklin 1997).
@@ -65,6 +71,7 @@ fn paper_words(n: u32) -> (&'static str, &'static str) {
         24 => ("Posture constraint intervention frequency", "before the CPG has learned, the posture controller \"intervenes almost 100% of the time\"; after, \"only about 15% of the time\"."),
         25 => ("Self Scaling Reinforcement", "SSR against r for a large, medium and small rmax - rmin: \"epsilon increases as rmax-rmin decreases\" and the function becomes more linear."),
         26 => ("SSR convergence", "\"the expected behaviour of rmax and rmin as the system learns\": they converge towards each other."),
+        SLOPE_FIGURE => ("Posture on a +2 degree slope (ours, not in the paper)", "no such figure: the paper's robot walked level ground. Section 4.3 says a posture controller that never intervenes \"would mean that an open loop solution to biped dynamic walking has been found, which is very unlikely\"; a slope is where an open-loop walk shows."),
         27 => ("CMAC neural network input/output representation", "(b): the output of a three-layer CMAC \"where a0,3=a1,2=a2,2=1 and the rest of the weights are equal to zero\": learning at x2 generalises to its neighbours."),
         _ => ("", ""),
     }
@@ -91,6 +98,7 @@ impl Made {
             15..=18 | 22 | 23 => "ours, simulated, first 18 s",
             19..=21 => "ours, simulated walk",
             27 => "(b), ours",
+            SLOPE_FIGURE => "simulated, frozen",
             _ => "ours",
         };
         spec.title = format!("Figure {number}: {caption} ({label})");
@@ -107,21 +115,23 @@ impl Made {
 /// The figure numbers asked for, checked, in order and without repeats.
 fn wanted(only: &Option<Vec<u32>>) -> Result<Vec<u32>> {
     let Some(list) = only else {
-        return Ok(DATA_FIGURES.to_vec());
+        let mut all = DATA_FIGURES.to_vec();
+        all.push(SLOPE_FIGURE);
+        return Ok(all);
     };
     for &n in list {
         if n == 12 {
             bail!("--only: Figure 12 is a block diagram (the posture CMAC's teaching architecture), not data, so there is no figure 12 to make; the figures are 11 and 13-27");
         }
-        if !DATA_FIGURES.contains(&n) {
-            bail!("--only: the paper has no data figure {n}; the figures are 11 and 13-27");
+        if !DATA_FIGURES.contains(&n) && n != SLOPE_FIGURE {
+            bail!("--only: the paper has no data figure {n}; the figures are 11 and 13-27, and ours beside them, {SLOPE_FIGURE}");
         }
     }
     let mut list = list.clone();
     list.sort_unstable();
     list.dedup();
     if list.is_empty() {
-        bail!("--only: give at least one figure number (11, 13-27)");
+        bail!("--only: give at least one figure number (11, 13-27, {SLOPE_FIGURE})");
     }
     Ok(list)
 }
@@ -133,7 +143,7 @@ pub fn run(args: FiguresArgs, quiet: bool) -> Result<ExitCode> {
     args.start.apply(&mut scenario);
     let out = super::shared::prepare_run_dir(&args.common, "figures", &scenario, seed, &[])?;
     let want = |range: &[u32]| wanted.iter().any(|n| range.contains(n));
-    let need_eval = want(&[15, 16, 17, 18, 19, 20, 21, 22, 23]);
+    let need_eval = want(&[15, 16, 17, 18, 19, 20, 21, 22, 23, SLOPE_FIGURE]);
     let need_hw = want(&[14]);
     let need_learn = need_eval || need_hw || want(&[13, 24]);
     let mut names = vec!["algorithm figures (11, 25-27)"];
@@ -269,6 +279,9 @@ fn learning_stages(
         let t = run.begin("evaluation walk")?;
         for m in walk_figures(&learned, &pretrained)? {
             run.keep(m)?;
+        }
+        if run.wanted.contains(&SLOPE_FIGURE) {
+            run.keep(slope_figure(&learned)?)?;
         }
         run.timings
             .push(("evaluation walk", t.elapsed().as_secs_f64()));
@@ -516,6 +529,41 @@ fn walk_figures(learned: &Checkpoint, pretrained: &Checkpoint) -> Result<Vec<Mad
         made.push(Made::new(number, table, spec, ours));
     }
     Ok(made)
+}
+
+/// Our Figure 28: the learned controller's frozen walk on a +2 degree slope, with and (if it
+/// has foot placement) without its feedback, as `biped eval --slope-deg 2` walks it.
+fn slope_figure(learned: &Checkpoint) -> Result<Made> {
+    let (table, spec, walks) = slope_posture_figure(
+        learned,
+        SLOPE_FIGURE_DEG,
+        learned.seed,
+        crate::signal::flag(),
+    )?;
+    if crate::signal::stop_requested() {
+        return Err(crate::exit::Interrupted {
+            outputs: "stopped during the slope walks".into(),
+        }
+        .into());
+    }
+    let said: Vec<String> = walks
+        .iter()
+        .map(|(column, s)| {
+            format!(
+                "`{column}` {} after {:.1} s",
+                if s.failure.is_some() { "fell" } else { "ended" },
+                s.walk_s
+            )
+        })
+        .collect();
+    let mut ours = format!(
+        "the learned controller, frozen, walking uphill on {SLOPE_FIGURE_DEG:+} degrees (the robustness grid's slope case; `biped eval --slope-deg {SLOPE_FIGURE_DEG}`): {}.",
+        said.join(", ")
+    );
+    if walks.len() == 1 {
+        ours.push_str(" This controller has no feedback inside the posture band (the paper's architecture); `scenarios/foot-placement.json` adds it and this figure then shows the walk without it beside.");
+    }
+    Ok(Made::new(SLOPE_FIGURE, table, spec, ours))
 }
 
 /// What our Figure `number` (15-18, 22 or 23) shows, from its table `t`: `walk` says how the
@@ -837,7 +885,8 @@ fn write_index(
          fig14.csv has the same bytes (`tests/figures.rs` checks that on a short run). \
          Figures 13, 15-18 and 22-24 have the bytes of `biped learn --sim` and of `biped \
          eval --checkpoint <its checkpoint>` with the same seed; Figures 19-21 add the \
-         pre-trained CPG's column to eval's.\n"
+         pre-trained CPG's column to eval's. Figure 28 is ours, not the paper's: the frozen \
+         walk's posture on a +2 degree slope (`biped eval --slope-deg 2`).\n"
     )?;
     if !missing.is_empty() {
         writeln!(

@@ -12,6 +12,7 @@ use biped_control::controller::ControllerState;
 use biped_control::episode::{run_episode, EpisodeSummary, Schedule};
 use biped_control::learning::{self, confirmation_seed, Progress};
 use biped_control::{ControlError, Controller, Mode, Scenario, StepRecord};
+use biped_report::{Panel, PlotSpec, Table};
 use biped_robot::{Robot, Stoppable};
 use biped_sim::Simulator;
 use std::sync::atomic::AtomicBool;
@@ -125,4 +126,80 @@ pub fn confirmation_walks(
     walks.cost_of_transport = (distance_m >= 0.01).then(|| energy_j / (weight_n * distance_m));
     walks.obstacle_hits_per_step = (steps > 0).then(|| hits as f64 / steps as f64);
     Ok(walks)
+}
+
+/// The slope of the figure beside the paper's (`slope_posture_figure`): +2 degrees, uphill,
+/// the robustness grid's slope case, on which the paper's open-loop walk falls.
+pub const SLOPE_FIGURE_DEG: f64 = 2.0;
+
+/// Not one of the paper's figures: the frozen walk's posture on a slope of `slope_deg`
+/// (uphill positive), as the checkpoint's controller walks it and, when the controller has
+/// foot placement (beyond the paper; `biped_control::foot_placement`), as the same controller
+/// walks it with its foot placement switched off. A row every control period of the longer
+/// walk; a column is NaN after its walk ended. The walks start as `biped eval` walks them
+/// (the checkpoint's walk, `seed`'s starting draw), on the checkpoint's robot, and `stop`
+/// stops them at the next control period.
+pub fn slope_posture_figure(
+    checkpoint: &Checkpoint,
+    slope_deg: f64,
+    seed: u64,
+    stop: Arc<AtomicBool>,
+) -> Result<(Table, PlotSpec, Vec<(String, EpisodeSummary)>), EvalError> {
+    let mut variants = vec![("as_learned", checkpoint.clone())];
+    if checkpoint.scenario.foot_placement.enabled {
+        let mut off = checkpoint.clone();
+        off.scenario.foot_placement.enabled = false;
+        variants.push(("without_foot_placement", off));
+    }
+    let duration_s = checkpoint.scenario.learning.target_walk_s;
+    // Each walk's column name, postures, times and summary; the walks share the control
+    // periods' times, so the longer walk's times are the table's.
+    let mut postures: Vec<(String, Vec<f64>, Vec<f64>, EpisodeSummary)> = Vec::new();
+    for (name, cp) in &variants {
+        let mut scenario = cp.scenario.clone();
+        scenario.sim.world.slope_deg = slope_deg;
+        let mut controller = checkpoint_controller(cp, false)?;
+        let sim = Simulator::new(scenario.robot.clone(), scenario.sim.clone(), seed)?;
+        let mut robot = Stoppable::new(sim, stop.clone());
+        let schedule = checkpoint_schedule(cp, duration_s);
+        let (summary, records) =
+            walk_recorded(&mut robot, &mut controller, &schedule, seed, &mut || {})?;
+        let times = records.iter().map(|r| r.ctx.time_s).collect();
+        let posture = records.iter().map(|r| r.ctx.sensors.posture_rad).collect();
+        postures.push((format!("posture_{name}_rad"), posture, times, summary));
+    }
+    let times = postures
+        .iter()
+        .map(|p| p.2.clone())
+        .max_by_key(|t| t.len())
+        .unwrap_or_default();
+    let threshold = checkpoint.scenario.posture.threshold_rad;
+    let mut columns = vec!["t_s".to_string()];
+    columns.extend(postures.iter().map(|p| p.0.clone()));
+    columns.extend([
+        "threshold_rad".to_string(),
+        "minus_threshold_rad".to_string(),
+    ]);
+    let mut table = Table::new(columns, Vec::new())?;
+    for (i, t_s) in times.iter().enumerate() {
+        let mut row = vec![*t_s];
+        row.extend(
+            postures
+                .iter()
+                .map(|p| p.1.get(i).copied().unwrap_or(f64::NAN)),
+        );
+        row.extend([threshold, -threshold]);
+        table.push_row(row)?;
+    }
+    let series: Vec<&str> = postures.iter().map(|p| p.0.as_str()).collect();
+    let spec = PlotSpec::new(
+        format!("Posture on a {slope_deg:+} degree slope, frozen"),
+        "t (s)",
+        vec![Panel::new("posture (rad)")
+            .series(&series)
+            .reference_line(threshold, "+pi/20")
+            .reference_line(-threshold, "-pi/20")],
+    );
+    let summaries = postures.into_iter().map(|p| (p.0, p.3)).collect();
+    Ok((table, spec, summaries))
 }

@@ -8,7 +8,8 @@
 //!   never sees them), and measuring the gait from them;
 //! - [`frozen`]: the checkpoint's controller with learning off, the walk it learned, a walk on
 //!   any robot recording the controller's record of every control period, and the
-//!   confirmation walks of a run's final controller (cost of transport, obstacle hits);
+//!   confirmation walks of a run's final controller (cost of transport, obstacle hits), and
+//!   the frozen walk's posture on a slope (our figure beside the paper's);
 //! - [`summary`]: the figures of frozen walks that the summaries report (average walk, falls,
 //!   obstacle hits per step, posture interventions);
 //! - [`walk`]: Figures 15-18 and 22-23 (feet, body height, posture of a frozen walk), the
@@ -35,7 +36,10 @@ pub mod summary;
 pub mod walk;
 
 pub use error::EvalError;
-pub use frozen::{checkpoint_controller, checkpoint_schedule, walk_recorded};
+pub use frozen::{
+    checkpoint_controller, checkpoint_schedule, slope_posture_figure, walk_recorded,
+    SLOPE_FIGURE_DEG,
+};
 pub use learning::{first_average, learning_figures};
 pub use recording::{Observed, Recording, RecordingSim};
 pub use summary::weight_n;
