@@ -896,12 +896,20 @@ impl Scenario {
     }
 
     /// This scenario as the hardware phase runs it (section 4.3): the bang-bang posture
-    /// controller switched on.
+    /// controller switched on, no randomised episodes, and foot placement's posture reference
+    /// `p_0` kept as simulation learned it.
     pub fn for_hardware_phase(&self) -> Scenario {
         let mut s = self.clone();
         s.bang_bang.enabled = true;
         // The real robot is the one robot it is: no randomised episodes.
         s.learning.randomised.enabled = false;
+        // `p_0` is the walk's own lean, learned as the mean posture while learning. The
+        // hardware phase starts with walks that fall within seconds, whose mean posture is
+        // the fall's, not the walk's: learned there it moved to 0.18 rad (seed 1, past
+        // the posture band) and the walks shortened from 3.9 to 2.7 s over the hour; kept,
+        // they started at 16.9 s and rose to 26 s (results/README.md, "The hardware phase
+        // with foot placement"). The gains go on being learned.
+        s.foot_placement.reference_rate = 0.0;
         s
     }
 
@@ -1116,6 +1124,19 @@ mod tests {
         variant.description = shipped.description.clone();
         variant.why = shipped.why.clone();
         assert_eq!(variant, shipped);
+    }
+
+    #[test]
+    fn the_hardware_phase_keeps_the_posture_reference_and_learns_the_gains() {
+        let shipped = Scenario::from_json(FOOT_PLACEMENT_LABEL, FOOT_PLACEMENT_JSON).unwrap();
+        assert!(shipped.foot_placement.reference_rate > 0.0);
+        let hw = shipped.for_hardware_phase();
+        assert_eq!(hw.foot_placement.reference_rate, 0.0, "p_0 kept");
+        assert!(hw.bang_bang.enabled && !hw.learning.randomised.enabled);
+        // Everything else of foot placement as learned in simulation: the search goes on.
+        let mut back = hw.foot_placement.clone();
+        back.reference_rate = shipped.foot_placement.reference_rate;
+        assert_eq!(back, shipped.foot_placement);
     }
 
     #[test]
