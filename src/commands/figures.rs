@@ -71,7 +71,7 @@ fn paper_words(n: u32) -> (&'static str, &'static str) {
         24 => ("Posture constraint intervention frequency", "before the CPG has learned, the posture controller \"intervenes almost 100% of the time\"; after, \"only about 15% of the time\"."),
         25 => ("Self Scaling Reinforcement", "SSR against r for a large, medium and small rmax - rmin: \"epsilon increases as rmax-rmin decreases\" and the function becomes more linear."),
         26 => ("SSR convergence", "\"the expected behaviour of rmax and rmin as the system learns\": they converge towards each other."),
-        SLOPE_FIGURE => ("Posture on a +2 degree slope (ours, not in the paper)", "no such figure: the paper's robot walked level ground. Section 4.3 says a posture controller that never intervenes \"would mean that an open loop solution to biped dynamic walking has been found, which is very unlikely\"; a slope is where an open-loop walk shows."),
+        SLOPE_FIGURE => ("Posture on a +2 degree slope", "no such figure: the paper's robot walked level ground. Section 4.3 says a posture controller that never intervenes \"would mean that an open loop solution to biped dynamic walking has been found, which is very unlikely\"; a slope is where an open-loop walk shows."),
         27 => ("CMAC neural network input/output representation", "(b): the output of a three-layer CMAC \"where a0,3=a1,2=a2,2=1 and the rest of the weights are equal to zero\": learning at x2 generalises to its neighbours."),
         _ => ("", ""),
     }
@@ -98,7 +98,7 @@ impl Made {
             15..=18 | 22 | 23 => "ours, simulated, first 18 s",
             19..=21 => "ours, simulated walk",
             27 => "(b), ours",
-            SLOPE_FIGURE => "simulated, frozen",
+            SLOPE_FIGURE => "ours, not in the paper; simulated, frozen",
             _ => "ours",
         };
         spec.title = format!("Figure {number}: {caption} ({label})");
