@@ -6,11 +6,21 @@
 //! pre-training and the learning run. `scenarios/paper.json` is the default and is embedded in
 //! the binary; every value in it says why it was chosen.
 //!
+//! A scenario file may instead extend another and give only what it changes:
+//! `{"extends": "paper", "cpg": {"size": {"resolutions": [12, 10, 10]}}, ...}`. `"extends"`
+//! names an embedded scenario ([`EMBEDDED`]: every file of `scenarios/`, by its name) or a
+//! file relative to the extending file's directory; the overlay is merged onto what it
+//! extends as JSON Merge Patch (objects merge, anything else replaces, `null` removes), and
+//! the result is parsed and validated as a whole scenario. `biped_robot::overlay` resolves the
+//! chain and says why; [`Scenario::load`] and [`Scenario::embedded`] use it. A file without
+//! `"extends"` is a whole scenario, read as it always was: `{}` alone lacks every field.
+//!
 //! Parsing rejects unknown fields, and validation checks every value; an error names the file,
 //! the field and the allowed range.
 
 use crate::randomise::RandomisedLearning;
-use biped_robot::validate::{parse_json, Check, ScenarioError};
+use biped_robot::overlay::{self, Embedded, Origin, OverlayError};
+use biped_robot::validate::{parse_json, parse_value, Check, ScenarioError};
 use biped_robot::{RobotParams, SimParams};
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
@@ -871,27 +881,108 @@ pub struct Scenario {
 pub const PAPER_JSON: &str = include_str!("../../../scenarios/paper.json");
 /// How errors name the embedded default.
 pub const PAPER_LABEL: &str = "<embedded scenarios/paper.json>";
-/// The embedded robot of the hardware emulator, `scenarios/hardware.json`.
+/// The embedded robot of the hardware emulator, `scenarios/hardware.json` (an overlay of the
+/// paper scenario).
 pub const HARDWARE_JSON: &str = include_str!("../../../scenarios/hardware.json");
 /// How errors name the embedded hardware scenario.
 pub const HARDWARE_LABEL: &str = "<embedded scenarios/hardware.json>";
 /// The shipped foot placement option, `scenarios/foot-placement.json` (for `biped ablate`'s
-/// `foot_placement` variant).
+/// `foot_placement` variant; an overlay of the paper scenario).
 pub const FOOT_PLACEMENT_JSON: &str = include_str!("../../../scenarios/foot-placement.json");
 /// How errors name it.
 pub const FOOT_PLACEMENT_LABEL: &str = "<embedded scenarios/foot-placement.json>";
 
+/// Every scenario of `scenarios/`, embedded so that an overlay anywhere can extend it by name
+/// (`"extends": "paper"`). Its name is the file's, and the scenario's own `name`.
+pub const EMBEDDED: &[Embedded] = &[
+    Embedded {
+        name: "paper",
+        label: PAPER_LABEL,
+        text: PAPER_JSON,
+    },
+    Embedded {
+        name: "hardware",
+        label: HARDWARE_LABEL,
+        text: HARDWARE_JSON,
+    },
+    Embedded {
+        name: "foot-placement",
+        label: FOOT_PLACEMENT_LABEL,
+        text: FOOT_PLACEMENT_JSON,
+    },
+    Embedded {
+        name: "symmetric-cpg",
+        label: "<embedded scenarios/symmetric-cpg.json>",
+        text: include_str!("../../../scenarios/symmetric-cpg.json"),
+    },
+    Embedded {
+        name: "per-period-search",
+        label: "<embedded scenarios/per-period-search.json>",
+        text: include_str!("../../../scenarios/per-period-search.json"),
+    },
+];
+
+/// Why a scenario could not be loaded.
+#[derive(Debug, thiserror::Error)]
+pub enum LoadError {
+    /// A value is missing, malformed or out of range, or the file could not be read.
+    #[error(transparent)]
+    Invalid(#[from] ScenarioError),
+    /// What the scenario extends could not be resolved (no such embedded scenario, a file
+    /// that cannot be read, a cycle, a base that is not a JSON object).
+    #[error(transparent)]
+    Overlay(#[from] OverlayError),
+    /// No embedded scenario has this name.
+    #[error("no embedded scenario is named `{name}` (embedded: {known})")]
+    NoSuchEmbedded {
+        /// The name asked for.
+        name: String,
+        /// The embedded scenarios' names.
+        known: String,
+    },
+}
+
 impl Scenario {
-    /// Parse and validate a scenario; `label` names the file in errors.
+    /// Parse and validate a whole scenario (one that extends nothing); `label` names the file
+    /// in errors.
     pub fn from_json(label: &str, text: &str) -> Result<Scenario, ScenarioError> {
         let scenario: Scenario = parse_json(label, text)?;
         scenario.validate(label)?;
         Ok(scenario)
     }
 
+    /// Parse and validate a scenario read from `origin`, resolving what it extends; `label`
+    /// names it in errors. One that extends nothing is parsed as [`Scenario::from_json`]
+    /// parses it; an overlay's errors name it with what it extends.
+    pub fn from_text(label: &str, origin: Origin<'_>, text: &str) -> Result<Scenario, LoadError> {
+        let Some(resolved) = overlay::resolve(label, origin, text, EMBEDDED)? else {
+            return Ok(Scenario::from_json(label, text)?);
+        };
+        // A value out of range may come from any file of the chain: say which files they are.
+        let label = format!("{label} (over {})", resolved.bases.join(" over "));
+        let scenario: Scenario = parse_value(&label, resolved.value)?;
+        scenario.validate(&label)?;
+        Ok(scenario)
+    }
+
+    /// The embedded scenario `name` ([`EMBEDDED`]), resolved.
+    pub fn embedded(name: &str) -> Result<Scenario, LoadError> {
+        let Some(e) = EMBEDDED.iter().find(|e| e.name == name) else {
+            return Err(LoadError::NoSuchEmbedded {
+                name: name.to_string(),
+                known: EMBEDDED
+                    .iter()
+                    .map(|e| e.name)
+                    .collect::<Vec<_>>()
+                    .join(", "),
+            });
+        };
+        Scenario::from_text(e.label, Origin::Embedded(e.name), e.text)
+    }
+
     /// The embedded paper scenario.
     pub fn paper() -> Scenario {
-        Scenario::from_json(PAPER_LABEL, PAPER_JSON)
+        Scenario::embedded("paper")
             .expect("the embedded paper scenario is valid (a test checks it)")
     }
 
@@ -916,7 +1007,7 @@ impl Scenario {
     /// This scenario with foot placement learned as `scenarios/foot-placement.json` learns
     /// it: that scenario's `foot_placement` section and its randomised learning.
     pub fn with_foot_placement(&self) -> Scenario {
-        let shipped = Scenario::from_json(FOOT_PLACEMENT_LABEL, FOOT_PLACEMENT_JSON)
+        let shipped = Scenario::embedded("foot-placement")
             .expect("the shipped foot placement scenario is valid (a test checks it)");
         let mut s = self.clone();
         s.foot_placement = shipped.foot_placement;
@@ -926,13 +1017,14 @@ impl Scenario {
 
     /// The embedded hardware-emulator scenario.
     pub fn hardware() -> Scenario {
-        Scenario::from_json(HARDWARE_LABEL, HARDWARE_JSON)
+        Scenario::embedded("hardware")
             .expect("the embedded hardware scenario is valid (a test checks it)")
     }
 
     /// Read a scenario file (a regular file of at most
-    /// [`biped_robot::input::MAX_SCENARIO_BYTES`]), or the embedded default for `None`.
-    pub fn load(path: Option<&std::path::Path>) -> Result<Scenario, ScenarioError> {
+    /// [`biped_robot::input::MAX_SCENARIO_BYTES`], as is every file it extends), resolving
+    /// what it extends; the embedded default for `None`.
+    pub fn load(path: Option<&std::path::Path>) -> Result<Scenario, LoadError> {
         match path {
             None => Ok(Scenario::paper()),
             Some(p) => {
@@ -947,7 +1039,7 @@ impl Scenario {
                     field: String::new(),
                     problem: e.problem(),
                 })?;
-                Scenario::from_json(&label, &text)
+                Scenario::from_text(&label, Origin::File(p), &text)
             }
         }
     }
@@ -1108,7 +1200,7 @@ mod tests {
             !paper.foot_placement.enabled,
             "off in the paper's architecture"
         );
-        let shipped = Scenario::from_json(FOOT_PLACEMENT_LABEL, FOOT_PLACEMENT_JSON).unwrap();
+        let shipped = Scenario::embedded("foot-placement").unwrap();
         assert!(shipped.foot_placement.enabled);
         assert_eq!(
             shipped.foot_placement.initial_gains, [0.0; 3],
@@ -1128,7 +1220,7 @@ mod tests {
 
     #[test]
     fn the_hardware_phase_keeps_the_posture_reference_and_learns_the_gains() {
-        let shipped = Scenario::from_json(FOOT_PLACEMENT_LABEL, FOOT_PLACEMENT_JSON).unwrap();
+        let shipped = Scenario::embedded("foot-placement").unwrap();
         assert!(shipped.foot_placement.reference_rate > 0.0);
         let hw = shipped.for_hardware_phase();
         assert_eq!(hw.foot_placement.reference_rate, 0.0, "p_0 kept");

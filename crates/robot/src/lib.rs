@@ -9,12 +9,15 @@
 //!   forward and inverse kinematics.
 //! - [`joints`]: joint indexing and sign conventions.
 //! - [`input`]: reading a command's input files (regular files within a size limit only).
+//! - [`overlay`]: scenario files that extend another (`"extends"`) and give only what they
+//!   change, resolved into one whole scenario.
 //! - [`stop`]: `Stoppable`, a robot that a signal handler can stop at the next control period.
 //! - [`validate`]: scenario parsing and range checks with errors naming file and field.
 
 pub mod input;
 pub mod joints;
 pub mod kinematics;
+pub mod overlay;
 pub mod params;
 pub mod robot;
 pub mod sim_params;

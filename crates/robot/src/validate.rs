@@ -64,6 +64,24 @@ pub fn parse_json<T: DeserializeOwned>(file: &str, text: &str) -> Result<T, Scen
     }
 }
 
+/// Parse a JSON value (a scenario resolved from its overlays, say) into `T`, reporting the
+/// failing field's dotted path as [`parse_json`] does (there is no line and column: the
+/// value's parts come from several files).
+pub fn parse_value<T: DeserializeOwned>(
+    file: &str,
+    value: serde_json::Value,
+) -> Result<T, ScenarioError> {
+    serde_path_to_error::deserialize::<_, T>(value).map_err(|e| {
+        let path = e.path().to_string();
+        let inner = e.into_inner();
+        ScenarioError {
+            file: file.to_string(),
+            field: if path == "." { String::new() } else { path },
+            problem: format!("is not valid: {inner}"),
+        }
+    })
+}
+
 /// Where in a scenario a check happens: the file and the dotted path of the section.
 #[derive(Debug, Clone)]
 pub struct Check {

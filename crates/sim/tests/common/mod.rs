@@ -3,11 +3,13 @@
 //!
 //! `scenarios/paper.json` is a whole `biped_control::Scenario`, but this crate must not depend
 //! on the control crate, so only its `robot` and `sim` sections are read (as `serde_json`
-//! values) and validated here, as the CLI validates them.
+//! values) and validated here, as the CLI validates them. `scenarios/hardware.json` is an
+//! overlay of the paper scenario, resolved by `biped_robot::overlay` as the CLI resolves it.
 
 // Each test file compiles this module on its own and uses only some of it.
 #![allow(dead_code)]
 
+use biped_robot::overlay::{self, Embedded};
 use biped_robot::{Check, JointTargets, Readings, Robot, RobotParams, SimParams};
 use biped_sim::Simulator;
 use std::path::PathBuf;
@@ -25,10 +27,13 @@ pub fn scenario_path(name: &str) -> PathBuf {
 /// A scenario file's `robot` and `sim` sections, validated.
 pub fn scenario_params(name: &str) -> (RobotParams, SimParams) {
     let path = scenario_path(name);
-    let text = std::fs::read_to_string(&path)
-        .unwrap_or_else(|e| panic!("reading {}: {e}", path.display()));
-    let scenario: serde_json::Value =
-        serde_json::from_str(&text).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+    let paper = Embedded {
+        name: "paper",
+        label: "<embedded scenarios/paper.json>",
+        text: include_str!("../../../../scenarios/paper.json"),
+    };
+    let scenario = overlay::resolve_file(&path, &[paper])
+        .unwrap_or_else(|e| panic!("{}: {e}", path.display()));
     let robot: RobotParams = serde_json::from_value(scenario["robot"].clone())
         .unwrap_or_else(|e| panic!("{name}.json robot: {e}"));
     let sim: SimParams = serde_json::from_value(scenario["sim"].clone())
