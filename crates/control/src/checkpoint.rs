@@ -7,6 +7,10 @@
 //! field named): its scenario, where the run stands (`Progress::validate`), what pre-training
 //! measured, and the controller's state, loaded into the controller its scenario builds
 //! (`Controller::load` refuses CMACs of another shape and weights out of range).
+//!
+//! A checkpoint holds its scenario whole, never as an overlay. A scenario field a scenario
+//! file must give but an older checkpoint of this version lacks is read as what that run ran
+//! with (`read_as_written`), not as the shipped value.
 
 use crate::controller::{Controller, ControllerState};
 use crate::error::ControlError;
@@ -106,6 +110,29 @@ pub enum CheckpointError {
     },
 }
 
+/// Fill in, in a checkpoint of this version, the scenario fields that a scenario file must now
+/// give but that a checkpoint written before the field existed lacks, with what that run ran
+/// with (not the shipped value a scenario file would take it to mean):
+///
+/// - `actor.episode_search.trust_region_rad`: 0, an unbounded search. The field came after
+///   format version 2, and every checkpoint written since holds it; one without it (the
+///   learned checkpoints of `results/paper` and `results/symmetric`, say) learned before
+///   the trust region existed.
+///
+/// The other fields whose default was dropped (`cpg.teacher_trust_delay_s`,
+/// `step.min_obstacle_length_m`, `actor.episode_search`) are in every checkpoint this program
+/// reads: they are no younger than `actor.search`, which a checkpoint must hold.
+fn read_as_written(value: &mut serde_json::Value) {
+    if let Some(search) = value
+        .pointer_mut("/scenario/actor/episode_search")
+        .and_then(|s| s.as_object_mut())
+    {
+        search
+            .entry("trust_region_rad")
+            .or_insert(serde_json::Value::from(0.0));
+    }
+}
+
 impl Checkpoint {
     /// A checkpoint of the current format and version; the scenario is copied in.
     pub fn new(
@@ -160,6 +187,8 @@ impl Checkpoint {
                 });
             }
         }
+        let mut value = value;
+        read_as_written(&mut value);
         let checkpoint: Checkpoint =
             serde_json::from_value(value).map_err(|e| CheckpointError::Damaged {
                 file: file.into(),

@@ -123,8 +123,8 @@ pub struct CpgParams {
     /// this long after it without failing: section 3.1 makes the choice of learning from a
     /// teacher depend on "the reliability and accuracy of each peripheral controller", and a
     /// correction made while the robot was falling anyway taught the CPG nothing right. 0
-    /// learns every correction at once.
-    #[serde(default)]
+    /// learns every correction at once. Required: the field's old default, 0, was not the
+    /// shipped 2 s, and every checkpoint this program reads was written with the field.
     pub teacher_trust_delay_s: f64,
 }
 
@@ -245,7 +245,8 @@ pub struct StepParams {
     /// Constant part of the obstacle length, m.
     pub obstacle_length_offset_m: f64,
     /// No obstacles while they would be shorter than this (small step-length commands).
-    #[serde(default)]
+    /// Required: the field's old default, 0, was not the shipped 0.01 m, and every checkpoint
+    /// this program reads was written with the field.
     pub min_obstacle_length_m: f64,
 }
 
@@ -315,13 +316,19 @@ pub struct FootPlacementParams {
     /// Time constant of the posture rate's low-pass filter, s.
     pub rate_filter_s: f64,
     /// The LMS rate, a control period, of the posture reference `p_0` while learning (0: the
-    /// reference stays 0).
+    /// reference stays 0). Absent means 0, the default section's value and what a checkpoint
+    /// written before the reference existed ran with.
     #[serde(default)]
     pub reference_rate: f64,
 }
 
 impl Default for FootPlacementParams {
-    /// Off; when switched on, the shipped scenario's values.
+    /// Off, as `scenarios/paper.json` has it by leaving the section out. The other values are
+    /// not the shipped option's (`scenarios/foot-placement.json` searches other scales and
+    /// learns the posture reference): a scenario that switches foot placement on gives the
+    /// whole section. They stay as they are because `is_default` leaves a section equal to
+    /// them out of the scenarios a run writes: changed, a run of `biped ablate`'s
+    /// `no_foot_placement` (the shipped section, switched off) would no longer write it.
     fn default() -> Self {
         FootPlacementParams {
             enabled: false,
@@ -488,8 +495,9 @@ pub struct ActorParams {
     /// shipped scenarios choose `episode`, `scenarios/per-period-search.json` `step`. What
     /// learns under each is listed in `crate::controller`.
     pub search: SearchScope,
-    /// The episode search's settings (used with `search = episode`).
-    #[serde(default)]
+    /// The episode search's settings (used with `search = episode`). Required, as `search`
+    /// is: the section's old default (k 0.01, alpha 0.5) was not the shipped one, and the
+    /// section came with `search`, which every checkpoint this program reads has.
     pub episode_search: EpisodeSearchSettings,
 }
 
@@ -570,35 +578,24 @@ pub struct EpisodeSearchSettings {
     pub sigma_init: f64,
     /// Eq. (1)'s rate for the episode's update.
     pub alpha: f64,
-    /// A named option beyond the paper (0, the paper's total critic alone, by default): the
-    /// episode's reinforcement also pays this much per unit of the cost of transport the
-    /// robot measured itself (`crate::search::sensed_cost_of_transport`). The paper keeps
-    /// energy under 5 % of the total critic (section 3.3), so the search otherwise buys
-    /// posture and height with energy.
+    /// A named option beyond the paper, off: the episode's reinforcement also pays this much
+    /// per unit of the cost of transport the robot measured itself
+    /// (`crate::search::sensed_cost_of_transport`). The paper keeps energy under 5 % of the
+    /// total critic (section 3.3), so the search otherwise buys posture and height with
+    /// energy. Absent means 0, the paper's total critic alone, which is what
+    /// `scenarios/paper.json` ships by leaving it out (and what a checkpoint written before
+    /// the option existed ran with).
     #[serde(default)]
     pub cost_of_transport_weight: f64,
-    /// A named option beyond the paper (0, no bound, when absent; the shipped scenarios set
-    /// 0.01, chosen on seeds 1-9): once the controller has
-    /// been confirmed, the search's own updates may move each CPG weight at most this far
-    /// from where that confirmation left it, in rad (a joint target, the sum of one weight
-    /// per layer, at most the layer count times this). The guardians'
-    /// corrections copied into the CPG are not bounded. See `crate::search`.
-    #[serde(default)]
+    /// A named option beyond the paper (the shipped scenarios set 0.01, chosen on seeds 1-9;
+    /// 0 is the paper's unbounded search): once the controller has been confirmed, the
+    /// search's own updates may move each CPG weight at most this far from where that
+    /// confirmation left it, in rad (a joint target, the sum of one weight per layer, at most
+    /// the layer count times this). The guardians' corrections copied into the CPG are not
+    /// bounded. See `crate::search`. Required in a scenario file: its old default, 0, was not
+    /// the shipped 0.01. A checkpoint written before the option existed lacks it and ran
+    /// unbounded: `crate::checkpoint` reads it as 0.
     pub trust_region_rad: f64,
-}
-
-impl Default for EpisodeSearchSettings {
-    fn default() -> Self {
-        EpisodeSearchSettings {
-            lambda: 0.9,
-            gamma: 0.9,
-            k: 0.01,
-            sigma_init: 1.0,
-            alpha: 0.5,
-            cost_of_transport_weight: 0.0,
-            trust_region_rad: 0.0,
-        }
-    }
 }
 
 /// Which networks pre-training (section 4.1) trains before learning starts
@@ -786,6 +783,7 @@ pub struct LearningParams {
     pub confirmation_walks: usize,
     /// After the first confirmed walk, keep learning this many simulated hours more, then
     /// confirm again (`biped learn --continue-sim-hours` sets it); 0 stops at the first.
+    /// Absent means 0, as `scenarios/paper.json` ships it by leaving it out.
     #[serde(default)]
     pub continue_sim_hours: f64,
     /// Learning episodes on changed robots and worlds (a named option, off in the paper's

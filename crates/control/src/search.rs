@@ -41,8 +41,8 @@
 //! Frozen evaluations (the confirmation walks) use the weights without perturbation.
 //!
 //! A trust region (`actor.episode_search.trust_region_rad`, a named option beyond the paper;
-//! 0.01 rad in the shipped scenarios, chosen on seeds 1-9; 0, the paper's unbounded search,
-//! when the field is absent, and in `biped ablate`'s `no_trust_region`):
+//! 0.01 rad in the shipped scenarios, chosen on seeds 1-9; 0 is the paper's unbounded search,
+//! as in `biped ablate`'s `no_trust_region`; a scenario must give it):
 //! once a controller has been confirmed, the search's own updates may move each CPG weight at
 //! most that far from where the confirmation left it. Why: after the first confirmed walk
 //! the pairs still differ mostly by falls the perturbation itself provokes, and
@@ -314,6 +314,19 @@ mod tests {
     use crate::foot_placement::FootPlacement;
     use crate::scenario::{CmacSize, PhaseShifts};
 
+    /// Settings the tests start from (a scenario must give them all): no trust region.
+    fn unbounded() -> EpisodeSearchSettings {
+        EpisodeSearchSettings {
+            lambda: 0.9,
+            gamma: 0.9,
+            k: 0.01,
+            sigma_init: 1.0,
+            alpha: 0.5,
+            cost_of_transport_weight: 0.0,
+            trust_region_rad: 0.0,
+        }
+    }
+
     fn cpg() -> Cpg {
         Cpg::new(
             &CmacSize {
@@ -345,7 +358,7 @@ mod tests {
             k: 0.01,
             sigma_init: 1.0,
             alpha: 1.0,
-            ..EpisodeSearchSettings::default()
+            ..unbounded()
         };
         let mut search = EpisodeSearch::new(&settings, 3).unwrap();
         let mut c = cpg();
@@ -383,7 +396,7 @@ mod tests {
             k: 0.01,
             sigma_init: 1.0,
             alpha: 1.0,
-            ..EpisodeSearchSettings::default()
+            ..unbounded()
         };
         // Started away from the posture and rate gains' floor of zero, so that the update in
         // either direction shows.
@@ -435,7 +448,7 @@ mod tests {
             sigma_init: 1.0,
             alpha: 5.0,
             trust_region_rad: 0.01,
-            ..EpisodeSearchSettings::default()
+            ..unbounded()
         };
         let mut search = EpisodeSearch::new(&settings, 3).unwrap();
         let mut c = cpg();
@@ -470,7 +483,7 @@ mod tests {
         assert!(moved.iter().all(|d| d.abs() <= 0.01 + 1e-12));
         assert!(moved.iter().any(|d| d.abs() > 0.009), "it does move");
         // What it saved comes back with the settings of the controller loading it.
-        let unbounded = EpisodeSearch::new(&EpisodeSearchSettings::default(), 3).unwrap();
+        let unbounded = EpisodeSearch::new(&unbounded(), 3).unwrap();
         let json = serde_json::to_string(&search).unwrap();
         let saved: EpisodeSearch = serde_json::from_str(&json).unwrap();
         assert_eq!(unbounded.restored(&saved).trust_region_rad, 0.0);

@@ -133,6 +133,42 @@ fn a_checkpoint_of_another_version_or_damaged_is_refused() {
     assert!(other.load(&c.save()).is_err());
 }
 
+/// A checkpoint written before `actor.episode_search.trust_region_rad` existed (the learned
+/// ones of results/paper and results/symmetric) learned with an unbounded search, and reads so:
+/// 0, not the shipped 0.01 that a scenario file now has to give.
+#[test]
+fn a_checkpoint_from_before_the_trust_region_reads_as_unbounded() {
+    let s = scenario();
+    assert_eq!(s.actor.episode_search.trust_region_rad, 0.01);
+    let c = Controller::new(&s, 1).unwrap();
+    let checkpoint = Checkpoint::new(
+        Stage::Pretrained,
+        &s,
+        1,
+        c.save(),
+        Progress::default(),
+        None,
+    );
+    let mut v: serde_json::Value = serde_json::from_str(&checkpoint.to_json()).unwrap();
+    let read = Checkpoint::from_json("new.json", &v.to_string()).unwrap();
+    assert_eq!(read, checkpoint, "one that holds the field keeps it");
+    v["scenario"]["actor"]["episode_search"]
+        .as_object_mut()
+        .unwrap()
+        .remove("trust_region_rad");
+    let old = Checkpoint::from_json("old.json", &v.to_string()).unwrap();
+    assert_eq!(old.scenario.actor.episode_search.trust_region_rad, 0.0);
+    // A scenario file must give it.
+    let mut file = serde_json::to_value(&s).unwrap();
+    file["actor"]["episode_search"]
+        .as_object_mut()
+        .unwrap()
+        .remove("trust_region_rad");
+    let e = Scenario::from_json("old-scenario.json", &file.to_string()).unwrap_err();
+    assert_eq!(e.field, "actor.episode_search");
+    assert!(e.problem.contains("trust_region_rad"), "{e}");
+}
+
 /// The hardware phase's architecture (bang-bang controller on, confirmation walks) saves
 /// and resumes exactly too.
 #[test]
