@@ -54,7 +54,8 @@ pub enum Command {
     Robustness(RobustnessArgs),
     /// Join the partial tables of a sweep's shards (`--shard K/N`) into the sweep's table.
     Merge(MergeArgs),
-    /// Print the embedded default scenario (to start a new scenario file from).
+    /// Print the embedded default scenario (to start a new scenario file from), or with
+    /// `--resolved FILE` a scenario file whole, with what it extends merged in.
     Scenario(ScenarioArgs),
     /// Write the scenario's robot and cart as a model for another simulator: `--mjcf FILE`
     /// writes MuJoCo's MJCF (planar links, joints and stops, the cart, the arms pinned to the
@@ -475,9 +476,15 @@ pub struct ExportArgs {
 
 #[derive(Args, Debug)]
 pub struct ScenarioArgs {
-    /// Print the embedded hardware-emulator scenario instead of the paper's.
-    #[arg(long)]
+    /// Print the embedded hardware-emulator scenario (an overlay of the paper's) instead of
+    /// the paper's.
+    #[arg(long, conflicts_with = "resolved")]
     pub hardware: bool,
+    /// Print this scenario file resolved: what it extends (`"extends"`) merged in, parsed and
+    /// validated, as the whole scenario a run of it records in scenario.json (with the file's
+    /// own seed).
+    #[arg(long, value_name = "FILE")]
+    pub resolved: Option<PathBuf>,
 }
 
 fn parse_positive(s: &str, what: &str, max: f64) -> Result<f64, String> {

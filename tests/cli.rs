@@ -220,6 +220,93 @@ fn bad_input_is_refused_with_one_line_and_writes_nothing() {
     }
 }
 
+/// A scenario file may extend another (`"extends"`) and give only what it changes: a run of
+/// it records the whole resolved scenario, which `biped scenario --resolved` prints; what it
+/// extends that cannot be resolved is bad input (exit 2, one line, the files named).
+#[test]
+fn scenario_overlays_resolve_and_their_errors_name_the_files() {
+    let dir = scratch("overlays");
+    let shipped =
+        std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios/symmetric-cpg.json");
+    let shipped = shipped.display().to_string();
+    let o = run(&dir, &["scenario", "--resolved", &shipped]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let o2 = run(
+        &dir,
+        &[
+            "sim",
+            "--duration",
+            "0.5",
+            "--scenario",
+            &shipped,
+            "--out",
+            "s",
+        ],
+    );
+    assert!(o2.status.success(), "{}", stderr(&o2));
+    assert_eq!(
+        o.stdout,
+        std::fs::read(dir.join("s/scenario.json")).unwrap(),
+        "--resolved prints what a run records"
+    );
+    let resolved: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert_eq!(
+        resolved["cpg"]["size"]["resolutions"],
+        serde_json::json!([12, 10, 10])
+    );
+    assert!(resolved.get("extends").is_none());
+    // An overlay of the shipped file, by path relative to the overlay's own directory.
+    std::fs::create_dir_all(dir.join("mine")).unwrap();
+    std::fs::copy(&shipped, dir.join("symmetric-cpg.json")).unwrap();
+    std::fs::write(
+        dir.join("mine/short.json"),
+        r#"{"extends": "../symmetric-cpg.json", "name": "short", "gait": {"step_length_m": 0.08}, "why": {"gait.step_length_m": "Shorter steps."}}"#,
+    )
+    .unwrap();
+    let o = run(
+        &dir,
+        &["sim", "--duration", "0.5", "--scenario", "mine/short.json"],
+    );
+    assert!(o.status.success(), "{}", stderr(&o));
+    let written = json(&dir.join("results/runs/sim-short-seed1/scenario.json"));
+    assert_eq!(written["gait"]["step_length_m"], 0.08);
+    assert_eq!(
+        written["cpg"]["size"]["resolutions"],
+        serde_json::json!([12, 10, 10])
+    );
+    // What cannot be resolved.
+    let write = |name: &str, text: &str| std::fs::write(dir.join(name), text).unwrap();
+    write("typo.json", r#"{"extends": "papr"}"#);
+    write("gone.json", r#"{"extends": "nowhere.json"}"#);
+    write("a.json", r#"{"extends": "b.json"}"#);
+    write("b.json", r#"{"extends": "a.json"}"#);
+    write("list.json", "[]");
+    write("on-list.json", r#"{"extends": "list.json"}"#);
+    for (file, named) in [
+        ("typo.json", vec!["typo.json", "papr", "embedded: paper"]),
+        (
+            "gone.json",
+            vec!["gone.json", "nowhere.json", "cannot be read"],
+        ),
+        ("a.json", vec!["cycle", "a.json -> b.json -> a.json"]),
+        ("on-list.json", vec!["list.json", "not an object"]),
+    ] {
+        for args in [
+            vec!["scenario", "--resolved", file],
+            vec!["sim", "--scenario", file, "--out", "bad"],
+        ] {
+            let o = run(&dir, &args);
+            assert_eq!(o.status.code(), Some(2), "{args:?}: {}", stderr(&o));
+            let err = stderr(&o);
+            assert_eq!(err.lines().count(), 1, "{args:?}: {err}");
+            for n in &named {
+                assert!(err.contains(n), "{args:?}: names {n}: {err}");
+            }
+            assert!(!dir.join("bad").exists(), "{args:?}: nothing written");
+        }
+    }
+}
+
 #[test]
 fn figures_25_26_27_and_11() {
     let dir = scratch("figures");
