@@ -6,11 +6,21 @@
 //! pre-training and the learning run. `scenarios/paper.json` is the default and is embedded in
 //! the binary; every value in it says why it was chosen.
 //!
+//! A scenario file may instead extend another and give only what it changes:
+//! `{"extends": "paper", "cpg": {"size": {"resolutions": [12, 10, 10]}}, ...}`. `"extends"`
+//! names an embedded scenario ([`EMBEDDED`]: every file of `scenarios/`, by its name) or a
+//! file relative to the extending file's directory; the overlay is merged onto what it
+//! extends as JSON Merge Patch (objects merge, anything else replaces, `null` removes), and
+//! the result is parsed and validated as a whole scenario. `biped_robot::overlay` resolves the
+//! chain and says why; [`Scenario::load`] and [`Scenario::embedded`] use it. A file without
+//! `"extends"` is a whole scenario, read as it always was: `{}` alone lacks every field.
+//!
 //! Parsing rejects unknown fields, and validation checks every value; an error names the file,
 //! the field and the allowed range.
 
 use crate::randomise::RandomisedLearning;
-use biped_robot::validate::{parse_json, Check, ScenarioError};
+use biped_robot::overlay::{self, Embedded, Origin, OverlayError};
+use biped_robot::validate::{parse_json, parse_value, Check, ScenarioError};
 use biped_robot::{RobotParams, SimParams};
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
@@ -113,8 +123,8 @@ pub struct CpgParams {
     /// this long after it without failing: section 3.1 makes the choice of learning from a
     /// teacher depend on "the reliability and accuracy of each peripheral controller", and a
     /// correction made while the robot was falling anyway taught the CPG nothing right. 0
-    /// learns every correction at once.
-    #[serde(default)]
+    /// learns every correction at once. Required: the field's old default, 0, was not the
+    /// shipped 2 s, and every checkpoint this program reads was written with the field.
     pub teacher_trust_delay_s: f64,
 }
 
@@ -235,7 +245,8 @@ pub struct StepParams {
     /// Constant part of the obstacle length, m.
     pub obstacle_length_offset_m: f64,
     /// No obstacles while they would be shorter than this (small step-length commands).
-    #[serde(default)]
+    /// Required: the field's old default, 0, was not the shipped 0.01 m, and every checkpoint
+    /// this program reads was written with the field.
     pub min_obstacle_length_m: f64,
 }
 
@@ -305,13 +316,19 @@ pub struct FootPlacementParams {
     /// Time constant of the posture rate's low-pass filter, s.
     pub rate_filter_s: f64,
     /// The LMS rate, a control period, of the posture reference `p_0` while learning (0: the
-    /// reference stays 0).
+    /// reference stays 0). Absent means 0, the default section's value and what a checkpoint
+    /// written before the reference existed ran with.
     #[serde(default)]
     pub reference_rate: f64,
 }
 
 impl Default for FootPlacementParams {
-    /// Off; when switched on, the shipped scenario's values.
+    /// Off, as `scenarios/paper.json` has it by leaving the section out. The other values are
+    /// not the shipped option's (`scenarios/foot-placement.json` searches other scales and
+    /// learns the posture reference): a scenario that switches foot placement on gives the
+    /// whole section. They stay as they are because `is_default` leaves a section equal to
+    /// them out of the scenarios a run writes: changed, a run of `biped ablate`'s
+    /// `no_foot_placement` (the shipped section, switched off) would no longer write it.
     fn default() -> Self {
         FootPlacementParams {
             enabled: false,
@@ -478,8 +495,9 @@ pub struct ActorParams {
     /// shipped scenarios choose `episode`, `scenarios/per-period-search.json` `step`. What
     /// learns under each is listed in `crate::controller`.
     pub search: SearchScope,
-    /// The episode search's settings (used with `search = episode`).
-    #[serde(default)]
+    /// The episode search's settings (used with `search = episode`). Required, as `search`
+    /// is: the section's old default (k 0.01, alpha 0.5) was not the shipped one, and the
+    /// section came with `search`, which every checkpoint this program reads has.
     pub episode_search: EpisodeSearchSettings,
 }
 
@@ -560,35 +578,24 @@ pub struct EpisodeSearchSettings {
     pub sigma_init: f64,
     /// Eq. (1)'s rate for the episode's update.
     pub alpha: f64,
-    /// A named option beyond the paper (0, the paper's total critic alone, by default): the
-    /// episode's reinforcement also pays this much per unit of the cost of transport the
-    /// robot measured itself (`crate::search::sensed_cost_of_transport`). The paper keeps
-    /// energy under 5 % of the total critic (section 3.3), so the search otherwise buys
-    /// posture and height with energy.
+    /// A named option beyond the paper, off: the episode's reinforcement also pays this much
+    /// per unit of the cost of transport the robot measured itself
+    /// (`crate::search::sensed_cost_of_transport`). The paper keeps energy under 5 % of the
+    /// total critic (section 3.3), so the search otherwise buys posture and height with
+    /// energy. Absent means 0, the paper's total critic alone, which is what
+    /// `scenarios/paper.json` ships by leaving it out (and what a checkpoint written before
+    /// the option existed ran with).
     #[serde(default)]
     pub cost_of_transport_weight: f64,
-    /// A named option beyond the paper (0, no bound, when absent; the shipped scenarios set
-    /// 0.01, chosen on seeds 1-9): once the controller has
-    /// been confirmed, the search's own updates may move each CPG weight at most this far
-    /// from where that confirmation left it, in rad (a joint target, the sum of one weight
-    /// per layer, at most the layer count times this). The guardians'
-    /// corrections copied into the CPG are not bounded. See `crate::search`.
-    #[serde(default)]
+    /// A named option beyond the paper (the shipped scenarios set 0.01, chosen on seeds 1-9;
+    /// 0 is the paper's unbounded search): once the controller has been confirmed, the
+    /// search's own updates may move each CPG weight at most this far from where that
+    /// confirmation left it, in rad (a joint target, the sum of one weight per layer, at most
+    /// the layer count times this). The guardians' corrections copied into the CPG are not
+    /// bounded. See `crate::search`. Required in a scenario file: its old default, 0, was not
+    /// the shipped 0.01. A checkpoint written before the option existed lacks it and ran
+    /// unbounded: `crate::checkpoint` reads it as 0.
     pub trust_region_rad: f64,
-}
-
-impl Default for EpisodeSearchSettings {
-    fn default() -> Self {
-        EpisodeSearchSettings {
-            lambda: 0.9,
-            gamma: 0.9,
-            k: 0.01,
-            sigma_init: 1.0,
-            alpha: 0.5,
-            cost_of_transport_weight: 0.0,
-            trust_region_rad: 0.0,
-        }
-    }
 }
 
 /// Which networks pre-training (section 4.1) trains before learning starts
@@ -776,6 +783,7 @@ pub struct LearningParams {
     pub confirmation_walks: usize,
     /// After the first confirmed walk, keep learning this many simulated hours more, then
     /// confirm again (`biped learn --continue-sim-hours` sets it); 0 stops at the first.
+    /// Absent means 0, as `scenarios/paper.json` ships it by leaving it out.
     #[serde(default)]
     pub continue_sim_hours: f64,
     /// Learning episodes on changed robots and worlds (a named option, off in the paper's
@@ -871,27 +879,108 @@ pub struct Scenario {
 pub const PAPER_JSON: &str = include_str!("../../../scenarios/paper.json");
 /// How errors name the embedded default.
 pub const PAPER_LABEL: &str = "<embedded scenarios/paper.json>";
-/// The embedded robot of the hardware emulator, `scenarios/hardware.json`.
+/// The embedded robot of the hardware emulator, `scenarios/hardware.json` (an overlay of the
+/// paper scenario).
 pub const HARDWARE_JSON: &str = include_str!("../../../scenarios/hardware.json");
 /// How errors name the embedded hardware scenario.
 pub const HARDWARE_LABEL: &str = "<embedded scenarios/hardware.json>";
 /// The shipped foot placement option, `scenarios/foot-placement.json` (for `biped ablate`'s
-/// `foot_placement` variant).
+/// `foot_placement` variant; an overlay of the paper scenario).
 pub const FOOT_PLACEMENT_JSON: &str = include_str!("../../../scenarios/foot-placement.json");
 /// How errors name it.
 pub const FOOT_PLACEMENT_LABEL: &str = "<embedded scenarios/foot-placement.json>";
 
+/// Every scenario of `scenarios/`, embedded so that an overlay anywhere can extend it by name
+/// (`"extends": "paper"`). Its name is the file's, and the scenario's own `name`.
+pub const EMBEDDED: &[Embedded] = &[
+    Embedded {
+        name: "paper",
+        label: PAPER_LABEL,
+        text: PAPER_JSON,
+    },
+    Embedded {
+        name: "hardware",
+        label: HARDWARE_LABEL,
+        text: HARDWARE_JSON,
+    },
+    Embedded {
+        name: "foot-placement",
+        label: FOOT_PLACEMENT_LABEL,
+        text: FOOT_PLACEMENT_JSON,
+    },
+    Embedded {
+        name: "symmetric-cpg",
+        label: "<embedded scenarios/symmetric-cpg.json>",
+        text: include_str!("../../../scenarios/symmetric-cpg.json"),
+    },
+    Embedded {
+        name: "per-period-search",
+        label: "<embedded scenarios/per-period-search.json>",
+        text: include_str!("../../../scenarios/per-period-search.json"),
+    },
+];
+
+/// Why a scenario could not be loaded.
+#[derive(Debug, thiserror::Error)]
+pub enum LoadError {
+    /// A value is missing, malformed or out of range, or the file could not be read.
+    #[error(transparent)]
+    Invalid(#[from] ScenarioError),
+    /// What the scenario extends could not be resolved (no such embedded scenario, a file
+    /// that cannot be read, a cycle, a base that is not a JSON object).
+    #[error(transparent)]
+    Overlay(#[from] OverlayError),
+    /// No embedded scenario has this name.
+    #[error("no embedded scenario is named `{name}` (embedded: {known})")]
+    NoSuchEmbedded {
+        /// The name asked for.
+        name: String,
+        /// The embedded scenarios' names.
+        known: String,
+    },
+}
+
 impl Scenario {
-    /// Parse and validate a scenario; `label` names the file in errors.
+    /// Parse and validate a whole scenario (one that extends nothing); `label` names the file
+    /// in errors.
     pub fn from_json(label: &str, text: &str) -> Result<Scenario, ScenarioError> {
         let scenario: Scenario = parse_json(label, text)?;
         scenario.validate(label)?;
         Ok(scenario)
     }
 
+    /// Parse and validate a scenario read from `origin`, resolving what it extends; `label`
+    /// names it in errors. One that extends nothing is parsed as [`Scenario::from_json`]
+    /// parses it; an overlay's errors name it with what it extends.
+    pub fn from_text(label: &str, origin: Origin<'_>, text: &str) -> Result<Scenario, LoadError> {
+        let Some(resolved) = overlay::resolve(label, origin, text, EMBEDDED)? else {
+            return Ok(Scenario::from_json(label, text)?);
+        };
+        // A value out of range may come from any file of the chain: say which files they are.
+        let label = format!("{label} (over {})", resolved.bases.join(" over "));
+        let scenario: Scenario = parse_value(&label, resolved.value)?;
+        scenario.validate(&label)?;
+        Ok(scenario)
+    }
+
+    /// The embedded scenario `name` ([`EMBEDDED`]), resolved.
+    pub fn embedded(name: &str) -> Result<Scenario, LoadError> {
+        let Some(e) = EMBEDDED.iter().find(|e| e.name == name) else {
+            return Err(LoadError::NoSuchEmbedded {
+                name: name.to_string(),
+                known: EMBEDDED
+                    .iter()
+                    .map(|e| e.name)
+                    .collect::<Vec<_>>()
+                    .join(", "),
+            });
+        };
+        Scenario::from_text(e.label, Origin::Embedded(e.name), e.text)
+    }
+
     /// The embedded paper scenario.
     pub fn paper() -> Scenario {
-        Scenario::from_json(PAPER_LABEL, PAPER_JSON)
+        Scenario::embedded("paper")
             .expect("the embedded paper scenario is valid (a test checks it)")
     }
 
@@ -916,7 +1005,7 @@ impl Scenario {
     /// This scenario with foot placement learned as `scenarios/foot-placement.json` learns
     /// it: that scenario's `foot_placement` section and its randomised learning.
     pub fn with_foot_placement(&self) -> Scenario {
-        let shipped = Scenario::from_json(FOOT_PLACEMENT_LABEL, FOOT_PLACEMENT_JSON)
+        let shipped = Scenario::embedded("foot-placement")
             .expect("the shipped foot placement scenario is valid (a test checks it)");
         let mut s = self.clone();
         s.foot_placement = shipped.foot_placement;
@@ -926,13 +1015,14 @@ impl Scenario {
 
     /// The embedded hardware-emulator scenario.
     pub fn hardware() -> Scenario {
-        Scenario::from_json(HARDWARE_LABEL, HARDWARE_JSON)
+        Scenario::embedded("hardware")
             .expect("the embedded hardware scenario is valid (a test checks it)")
     }
 
     /// Read a scenario file (a regular file of at most
-    /// [`biped_robot::input::MAX_SCENARIO_BYTES`]), or the embedded default for `None`.
-    pub fn load(path: Option<&std::path::Path>) -> Result<Scenario, ScenarioError> {
+    /// [`biped_robot::input::MAX_SCENARIO_BYTES`], as is every file it extends), resolving
+    /// what it extends; the embedded default for `None`.
+    pub fn load(path: Option<&std::path::Path>) -> Result<Scenario, LoadError> {
         match path {
             None => Ok(Scenario::paper()),
             Some(p) => {
@@ -947,7 +1037,7 @@ impl Scenario {
                     field: String::new(),
                     problem: e.problem(),
                 })?;
-                Scenario::from_json(&label, &text)
+                Scenario::from_text(&label, Origin::File(p), &text)
             }
         }
     }
@@ -1108,7 +1198,7 @@ mod tests {
             !paper.foot_placement.enabled,
             "off in the paper's architecture"
         );
-        let shipped = Scenario::from_json(FOOT_PLACEMENT_LABEL, FOOT_PLACEMENT_JSON).unwrap();
+        let shipped = Scenario::embedded("foot-placement").unwrap();
         assert!(shipped.foot_placement.enabled);
         assert_eq!(
             shipped.foot_placement.initial_gains, [0.0; 3],
@@ -1128,7 +1218,7 @@ mod tests {
 
     #[test]
     fn the_hardware_phase_keeps_the_posture_reference_and_learns_the_gains() {
-        let shipped = Scenario::from_json(FOOT_PLACEMENT_LABEL, FOOT_PLACEMENT_JSON).unwrap();
+        let shipped = Scenario::embedded("foot-placement").unwrap();
         assert!(shipped.foot_placement.reference_rate > 0.0);
         let hw = shipped.for_hardware_phase();
         assert_eq!(hw.foot_placement.reference_rate, 0.0, "p_0 kept");
