@@ -257,3 +257,32 @@ fn bad_figure_numbers_are_refused() {
         assert!(files(&out).is_empty(), "--only {only}: nothing written");
     }
 }
+
+/// Figure 24 of a controller with foot placement says what it does in the frozen walk too.
+#[test]
+fn figure_24_says_what_foot_placement_does_in_the_frozen_walk() {
+    let dir = scratch("figures-fp-24");
+    let mut v: serde_json::Value =
+        serde_json::from_str(include_str!("../scenarios/foot-placement.json")).unwrap();
+    v["learning"]["max_sim_hours"] = 0.02.into();
+    let scenario = dir.join("fp.json");
+    std::fs::write(&scenario, serde_json::to_string_pretty(&v).unwrap()).unwrap();
+    let o = run(
+        &dir,
+        &[
+            "figures",
+            "--only",
+            "24,23",
+            "--scenario",
+            scenario.to_str().unwrap(),
+            "--out",
+            "f",
+        ],
+    );
+    assert!(o.status.success(), "{}", stderr(&o));
+    let text = std::fs::read_to_string(dir.join("f/index.md")).unwrap();
+    assert!(
+        text.contains("In the frozen walk of Figures 15-23"),
+        "{text}"
+    );
+}

@@ -277,8 +277,13 @@ fn learning_stages(
 
     if need_eval {
         let t = run.begin("evaluation walk")?;
-        for m in walk_figures(&learned, &pretrained)? {
+        let (made, frozen_fp) = walk_figures(&learned, &pretrained)?;
+        for m in made {
             run.keep(m)?;
+        }
+        // Figure 24's entry also says what foot placement does once learning is off.
+        if let (Some(words), Some(m)) = (frozen_fp, run.made.iter_mut().find(|m| m.number == 24)) {
+            m.ours.push_str(&words);
         }
         if run.wanted.contains(&SLOPE_FIGURE) {
             run.keep(slope_figure(&learned)?)?;
@@ -493,7 +498,11 @@ fn learn_in_sim(
 /// The frozen walk of the learned controller, as `biped eval --duration <target walk>`
 /// walks it first: Figures 15-18 and 22-23 as `eval` draws them, and 19-21 with the
 /// pre-trained CPG beside the learned commands.
-fn walk_figures(learned: &Checkpoint, pretrained: &Checkpoint) -> Result<Vec<Made>> {
+/// With foot placement on, also what it did in that frozen walk, in words for Figure 24.
+fn walk_figures(
+    learned: &Checkpoint,
+    pretrained: &Checkpoint,
+) -> Result<(Vec<Made>, Option<String>)> {
     let scenario = &learned.scenario;
     let seed = learned.seed;
     let duration_s = scenario.learning.target_walk_s;
@@ -528,7 +537,16 @@ fn walk_figures(learned: &Checkpoint, pretrained: &Checkpoint) -> Result<Vec<Mad
         let ours = command_words(number, &table);
         made.push(Made::new(number, table, spec, ours));
     }
-    Ok(made)
+    let periods = summary.control_periods.max(1) as f64;
+    let frozen_fp = scenario.foot_placement.enabled.then(|| {
+        format!(
+            " In the frozen walk of Figures 15-23 (learning off, {:.1} s) it changed the step length by 5 mm or more in {:.0} % of the control periods, by {:.1} mm on average.",
+            summary.walk_s,
+            100.0 * summary.foot_placement_periods as f64 / periods,
+            1000.0 * summary.foot_placement_abs_sum_m / periods
+        )
+    });
+    Ok((made, frozen_fp))
 }
 
 /// Our Figure 28: the learned controller's frozen walk on a +2 degree slope, with and (if it
