@@ -53,6 +53,10 @@ impl Port for EmulatorLink {
     }
 
     fn read_some(&mut self, buf: &mut [u8], timeout: Duration) -> io::Result<Received> {
+        if self.replies.is_empty() && timeout.is_zero() {
+            // A look at the line, not a wait: no idle gap has passed.
+            return Ok(Received::TimedOut);
+        }
         if self.replies.is_empty() {
             // The host waited the whole timeout on a quiet line: the robot's decoder sees the
             // idle gap and answers any good frame it was holding back behind a false header.

@@ -441,6 +441,7 @@ impl SerialRobot {
         let deadline = Instant::now() + timeout;
         let idle_gap = Duration::from_millis(IDLE_GAP_MS);
         let mut last_byte = Instant::now();
+        let mut looked_at_deadline = false;
         loop {
             while let Some(frame) = self.decoder.next_frame() {
                 if let Some(reply) = self.reply_in(&frame, seq, sent) {
@@ -448,15 +449,24 @@ impl SerialRobot {
                 }
             }
             let now = Instant::now();
-            if now >= deadline {
+            // At the deadline, one last look at what the line already holds: a reply that
+            // came in time is not lost because this thread was descheduled past the deadline
+            // (a loaded machine), which would make a run depend on the wall clock.
+            // Only one: a line that keeps sending cannot hold the exchange open.
+            let at_deadline = now >= deadline;
+            if at_deadline && looked_at_deadline {
                 return Ok(None);
             }
+            looked_at_deadline |= at_deadline;
             // Wake after the idle gap at the latest, so that a false header cannot hold a
             // reply back until the deadline (PROTOCOL.md, section 3).
-            match self
-                .port
-                .read_some(&mut self.read_buf, (deadline - now).min(idle_gap))
-            {
+            let wait = if at_deadline {
+                Duration::ZERO
+            } else {
+                (deadline - now).min(idle_gap)
+            };
+            match self.port.read_some(&mut self.read_buf, wait) {
+                Ok(Received::TimedOut) if at_deadline => return Ok(None),
                 Ok(Received::Bytes(n)) => {
                     last_byte = Instant::now();
                     self.decoder
