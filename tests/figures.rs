@@ -128,22 +128,24 @@ fn every_figure_from_one_command_deterministic() {
     assert!(text.contains("Figure 28 is ours, not the paper's"));
 }
 
-/// Figure 28 of a controller with foot placement walks the slope twice, with the feedback and
-/// without it; the walk without it is the walk of the same controller with the option off.
+/// Figures of a controller with foot placement: 28 walks the slope twice, with the feedback
+/// and without it (the same controller with the option off), and Figure 24's entry says what
+/// the feedback does in the frozen walk. The scenario is an overlay of the shipped one.
 #[test]
-fn figure_28_walks_the_slope_with_and_without_foot_placement() {
+fn figures_24_and_28_of_a_foot_placement_controller() {
     let dir = scratch("figures-slope");
-    let mut v: serde_json::Value =
-        serde_json::from_str(include_str!("../scenarios/foot-placement.json")).unwrap();
-    v["learning"]["max_sim_hours"] = 0.02.into();
     let scenario = dir.join("fp.json");
-    std::fs::write(&scenario, serde_json::to_string_pretty(&v).unwrap()).unwrap();
+    std::fs::write(
+        &scenario,
+        r#"{"extends": "foot-placement", "learning": {"max_sim_hours": 0.02}}"#,
+    )
+    .unwrap();
     let o = run(
         &dir,
         &[
             "figures",
             "--only",
-            "28",
+            "23,24,28",
             "--scenario",
             scenario.to_str().unwrap(),
             "--out",
@@ -169,6 +171,10 @@ fn figure_28_walks_the_slope_with_and_without_foot_placement() {
     let text = std::fs::read_to_string(dir.join("f/index.md")).unwrap();
     assert!(
         text.contains("`posture_without_foot_placement_rad`"),
+        "{text}"
+    );
+    assert!(
+        text.contains("In the frozen walk of Figures 15-23"),
         "{text}"
     );
 }
@@ -256,33 +262,4 @@ fn bad_figure_numbers_are_refused() {
         assert!(err.contains(named), "--only {only}: {err}");
         assert!(files(&out).is_empty(), "--only {only}: nothing written");
     }
-}
-
-/// Figure 24 of a controller with foot placement says what it does in the frozen walk too.
-#[test]
-fn figure_24_says_what_foot_placement_does_in_the_frozen_walk() {
-    let dir = scratch("figures-fp-24");
-    let mut v: serde_json::Value =
-        serde_json::from_str(include_str!("../scenarios/foot-placement.json")).unwrap();
-    v["learning"]["max_sim_hours"] = 0.02.into();
-    let scenario = dir.join("fp.json");
-    std::fs::write(&scenario, serde_json::to_string_pretty(&v).unwrap()).unwrap();
-    let o = run(
-        &dir,
-        &[
-            "figures",
-            "--only",
-            "24,23",
-            "--scenario",
-            scenario.to_str().unwrap(),
-            "--out",
-            "f",
-        ],
-    );
-    assert!(o.status.success(), "{}", stderr(&o));
-    let text = std::fs::read_to_string(dir.join("f/index.md")).unwrap();
-    assert!(
-        text.contains("In the frozen walk of Figures 15-23"),
-        "{text}"
-    );
 }

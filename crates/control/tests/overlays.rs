@@ -29,6 +29,14 @@ fn fixture(name: &str) -> String {
     std::fs::read_to_string(&path).unwrap_or_else(|e| panic!("{}: {e}", path.display()))
 }
 
+/// The shipped scenarios that are overlays of paper.
+const SHIPPED_OVERLAYS: [&str; 4] = [
+    "symmetric-cpg",
+    "per-period-search",
+    "foot-placement",
+    "hardware",
+];
+
 /// As a run writes `scenario.json` (`biped_report::write_json`).
 fn as_written(scenario: &Scenario) -> String {
     serde_json::to_string_pretty(scenario).unwrap() + "\n"
@@ -36,12 +44,7 @@ fn as_written(scenario: &Scenario) -> String {
 
 #[test]
 fn the_shipped_overlays_resolve_to_the_whole_files_they_replaced() {
-    for name in [
-        "symmetric-cpg",
-        "per-period-search",
-        "foot-placement",
-        "hardware",
-    ] {
+    for name in SHIPPED_OVERLAYS {
         let text = std::fs::read_to_string(shipped(name)).unwrap();
         let raw: Value = serde_json::from_str(&text).unwrap();
         assert_eq!(raw["extends"], "paper", "{name} is an overlay of paper");
@@ -125,12 +128,7 @@ fn every_value_a_shipped_overlay_changes_gives_its_own_reason() {
     // file it replaced had none (it left the field out, which then read as 0), and the
     // overlay must resolve to that file. Under `actor.search = step` the field is unused.
     let unexplained = [("per-period-search", "actor.episode_search.trust_region_rad")];
-    for name in [
-        "symmetric-cpg",
-        "per-period-search",
-        "foot-placement",
-        "hardware",
-    ] {
+    for name in SHIPPED_OVERLAYS {
         let text = std::fs::read_to_string(shipped(name)).unwrap();
         let raw: Value = serde_json::from_str(&text).unwrap();
         let mut leaves = Vec::new();
