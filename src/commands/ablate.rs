@@ -17,7 +17,9 @@
 //! off: no exploration, no reinforcement update of the CPG or of a guardian, so the CPG
 //! changes only by the supervised copy of the guardians' corrections; the critics still learn,
 //! with nothing to act on); `no_trust_region` (the episode search's moves after a confirmation
-//! unbounded, `actor.episode_search.trust_region_rad` = 0); `no_guardian_reinforcement` (the
+//! unbounded, `actor.episode_search.trust_region_rad` = 0); `per_period_search` (no episode
+//! search: the paper's per-period search and eq. (1) every period, the learning strategy of
+//! `scenarios/per-period-search.json`); `no_guardian_reinforcement` (the
 //! posture and height guardians' eq. (1) off, `posture.alpha` = `height.alpha` = 0: they keep
 //! what pre-training taught them); `randomised` (beyond the paper: the learning episodes walk
 //! changed robots and worlds, `learning.randomised`, see `biped_control::randomise`);
@@ -46,7 +48,7 @@ use biped_control::Scenario;
 use serde::{Deserialize, Serialize};
 use std::process::ExitCode;
 
-pub const VARIANTS: [&str; 15] = [
+pub const VARIANTS: [&str; 16] = [
     "paper",
     "no_guardian_pretraining",
     "no_cpg_pretraining",
@@ -58,6 +60,7 @@ pub const VARIANTS: [&str; 15] = [
     "reinforcement_only",
     "no_reinforcement",
     "no_trust_region",
+    "per_period_search",
     "no_guardian_reinforcement",
     "randomised",
     "foot_placement",
@@ -93,6 +96,12 @@ pub fn variant(base: &Scenario, name: &str) -> Result<Scenario> {
         }
         // The episode search unbounded after a confirmation, as the paper's search is.
         "no_trust_region" => s.actor.episode_search.trust_region_rad = 0.0,
+        // No episode search: the paper's own per-period search and eq. (1) every period, as
+        // `scenarios/per-period-search.json` sets it (a test checks they agree).
+        "per_period_search" => {
+            s.actor.search = SearchScope::Step;
+            s.actor.episode_search.trust_region_rad = 0.0;
+        }
         // The guardians keep what pre-training taught them: eq. (1) off for their actions only.
         "no_guardian_reinforcement" => {
             s.posture.alpha = 0.0;
@@ -385,6 +394,16 @@ mod tests {
             assert!(minor / s.critic_weight_total() < 0.05, "{name}");
         }
         assert!(variant(&base, "no_such_thing").is_err());
+    }
+
+    #[test]
+    fn per_period_search_is_the_shipped_per_period_search_scenario() {
+        let mut shipped = Scenario::embedded("per-period-search").unwrap();
+        let s = variant(&Scenario::paper(), "per_period_search").unwrap();
+        shipped.name = s.name.clone();
+        shipped.description = s.description.clone();
+        shipped.why = s.why.clone();
+        assert_eq!(s, shipped);
     }
 
     #[test]
