@@ -3,30 +3,9 @@
 //! seeds, and a table gives, per run, whether it learned, the simulated hours and wall time
 //! it took, its episodes and its longest walk.
 //!
-//! Variants: `paper` (the scenario as given, pre-trained as its `pretrain.scope` or
-//! `--pretrain` says); `no_guardian_pretraining` (`pretrain.scope = cpg` from a base of `all`:
-//! the posture CMAC and the critics start untrained; the CPG is still pre-trained on the
-//! ideal gait, as in the paper's Figure 13 experiment; from a base of `cpg` or `none`, the
-//! base itself); `no_cpg_pretraining` (`pretrain.scope = none`: nothing is pre-trained, the
-//! CPG starts from zero, no gait at all); `no_posture`, `no_height`, `no_step`, `no_energy`
-//! (one guardian switched off); `srv` (SRV instead of SSR); `reinforcement_only` (the CPG
-//! learns from the guardians only through its eq. (1), not also by supervised LMS: under the
-//! per-period strategy, `actor.search = step`; under the episode search the CPG has no
-//! per-period eq. (1), so there it does not learn the guardians' corrections at all, see
-//! `biped_control::controller`); `no_reinforcement` (eq. (1) and the search
-//! off: no exploration, no reinforcement update of the CPG or of a guardian, so the CPG
-//! changes only by the supervised copy of the guardians' corrections; the critics still learn,
-//! with nothing to act on); `no_trust_region` (the episode search's moves after a confirmation
-//! unbounded, `actor.episode_search.trust_region_rad` = 0); `per_period_search` (no episode
-//! search: the paper's per-period search and eq. (1) every period, the learning strategy of
-//! `scenarios/per-period-search.json`); `no_guardian_reinforcement` (the
-//! posture and height guardians' eq. (1) off, `posture.alpha` = `height.alpha` = 0: they keep
-//! what pre-training taught them); `randomised` (beyond the paper: the learning episodes walk
-//! changed robots and worlds, `learning.randomised`, see `biped_control::randomise`);
-//! `foot_placement` (beyond the paper: foot placement from the body's lean with its gains
-//! learned, as `scenarios/foot-placement.json` learns it, randomised learning included, see
-//! `biped_control::foot_placement`); `no_foot_placement` (foot placement off, everything else
-//! as given: from the foot placement scenario, what the feedback itself adds).
+//! The variants, and what each changes, are `biped_run::Variant`'s (`paper`, the scenario
+//! as given, first; then one switch each: a guardian off, SRV for SSR, no search, no
+//! pre-training, ...).
 //!
 //! Every run's final controller is walked frozen afterwards (`super::outcome`): cost of
 //! transport, obstacle hits per step and, with `--robustness-episodes`, the robustness
@@ -43,100 +22,10 @@ use crate::output::OutDir;
 use crate::stats::{self, PairedComparison};
 use crate::sweep::{self, Plan};
 use anyhow::{bail, Result};
-use biped_control::scenario::{ExplorationKind, GuardianLearning, PretrainScope, SearchScope};
 use biped_control::Scenario;
+use biped_run::Variant;
 use serde::{Deserialize, Serialize};
 use std::process::ExitCode;
-
-pub const VARIANTS: [&str; 16] = [
-    "paper",
-    "no_guardian_pretraining",
-    "no_cpg_pretraining",
-    "no_posture",
-    "no_height",
-    "no_step",
-    "no_energy",
-    "srv",
-    "reinforcement_only",
-    "no_reinforcement",
-    "no_trust_region",
-    "per_period_search",
-    "no_guardian_reinforcement",
-    "randomised",
-    "foot_placement",
-    "no_foot_placement",
-];
-
-/// The scenario of a variant, or an error for an unknown name.
-pub fn variant(base: &Scenario, name: &str) -> Result<Scenario> {
-    let mut s = base.clone();
-    match name {
-        "paper" => {}
-        // From a base that pre-trains everything, the CPG only; a base that starts from the
-        // CPG alone or from nothing already leaves the guardians and critics untrained.
-        "no_guardian_pretraining" => {
-            if s.pretrain.scope == PretrainScope::All {
-                s.pretrain.scope = PretrainScope::Cpg;
-            }
-        }
-        "no_cpg_pretraining" => s.pretrain.scope = PretrainScope::Nothing,
-        "no_posture" => s.posture.enabled = false,
-        "no_height" => s.height.enabled = false,
-        "no_step" => s.step.enabled = false,
-        "no_energy" => s.energy.enabled = false,
-        "srv" => s.actor.exploration = ExplorationKind::Srv,
-        "reinforcement_only" => s.cpg.learn_from_guardians = GuardianLearning::Reinforcement,
-        "no_reinforcement" => {
-            s.actor.search = SearchScope::Step;
-            s.actor.ssr.k = 0.0;
-            s.actor.srv.k = 0.0;
-            s.cpg.alpha = 0.0;
-            s.posture.alpha = 0.0;
-            s.height.alpha = 0.0;
-        }
-        // The episode search unbounded after a confirmation, as the paper's search is.
-        "no_trust_region" => s.actor.episode_search.trust_region_rad = 0.0,
-        // No episode search: the paper's own per-period search and eq. (1) every period, as
-        // `scenarios/per-period-search.json` sets it (a test checks they agree).
-        "per_period_search" => {
-            s.actor.search = SearchScope::Step;
-            s.actor.episode_search.trust_region_rad = 0.0;
-        }
-        // The guardians keep what pre-training taught them: eq. (1) off for their actions only.
-        "no_guardian_reinforcement" => {
-            s.posture.alpha = 0.0;
-            s.height.alpha = 0.0;
-        }
-        // A named option beyond the paper: learning episodes on changed robots and worlds.
-        "randomised" => s.learning.randomised.enabled = true,
-        // Beyond the paper: feedback inside the posture band (`biped_control::foot_placement`).
-        "foot_placement" => s = s.with_foot_placement(),
-        "no_foot_placement" => s.foot_placement.enabled = false,
-        other => bail!(
-            "unknown variant `{other}`; the variants are {}",
-            VARIANTS.join(", ")
-        ),
-    }
-    // Switching off a learning critic (posture or height) raises the predefined critics'
-    // share of the total; scale them back to the share they had, under 5 % (section 3.3).
-    let share = |s: &Scenario| {
-        let minor = if s.energy.enabled {
-            s.critic.energy
-        } else {
-            0.0
-        } + if s.step.enabled { s.critic.step } else { 0.0 };
-        minor / s.critic_weight_total()
-    };
-    let (before, after) = (share(base), share(&s));
-    if after > before && after < 1.0 && before > 0.0 {
-        let major = s.critic_weight_total() * (1.0 - after);
-        let scale = before / (1.0 - before) * major / (s.critic_weight_total() * after);
-        s.critic.energy *= scale;
-        s.critic.step *= scale;
-    }
-    s.validate(&format!("variant {name} of {}", base.name))?;
-    Ok(s)
-}
 
 /// The sweep: every variant of the scenario, each with every seed.
 #[derive(Serialize, Deserialize)]
@@ -162,7 +51,7 @@ impl AblatePlan {
         robustness_episodes: u64,
     ) -> Result<AblatePlan> {
         for (i, name) in variants.iter().enumerate() {
-            variant(&base, name)?;
+            name.parse::<Variant>()?.apply(&base)?;
             if variants[..i].contains(name) {
                 bail!("--variants: `{name}` is given twice");
             }
@@ -196,7 +85,7 @@ impl Plan for AblatePlan {
     fn run(&self, job: usize) -> Result<RunResult> {
         let name = &self.variants[job / self.seeds.len()];
         let seed = self.seeds[job % self.seeds.len()];
-        let scenario = variant(&self.base, name)?;
+        let scenario = name.parse::<Variant>()?.apply(&self.base)?;
         learn_once(
             name,
             &scenario,
@@ -339,7 +228,7 @@ fn write_comparison(
 pub fn run(args: AblateArgs, quiet: bool) -> Result<ExitCode> {
     let (base, seed) = super::shared::scenario_and_seed(&args.common)?;
     let names: Vec<String> = if args.variants.is_empty() {
-        VARIANTS.iter().map(|s| s.to_string()).collect()
+        Variant::ALL.iter().map(|v| v.name().to_string()).collect()
     } else {
         args.variants.clone()
     };
@@ -374,50 +263,6 @@ pub fn run(args: AblateArgs, quiet: bool) -> Result<ExitCode> {
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    #[test]
-    fn every_variant_of_the_paper_scenario_is_valid_and_keeps_the_minor_critics_under_5_percent() {
-        let base = Scenario::paper();
-        for name in VARIANTS {
-            let s = variant(&base, name).unwrap();
-            let scope = match name {
-                "no_guardian_pretraining" => PretrainScope::Cpg,
-                "no_cpg_pretraining" => PretrainScope::Nothing,
-                _ => PretrainScope::All,
-            };
-            assert_eq!(s.pretrain.scope, scope, "{name}");
-            let minor = if s.energy.enabled {
-                s.critic.energy
-            } else {
-                0.0
-            } + if s.step.enabled { s.critic.step } else { 0.0 };
-            assert!(minor / s.critic_weight_total() < 0.05, "{name}");
-        }
-        assert!(variant(&base, "no_such_thing").is_err());
-    }
-
-    #[test]
-    fn per_period_search_is_the_shipped_per_period_search_scenario() {
-        let mut shipped = Scenario::embedded("per-period-search").unwrap();
-        let s = variant(&Scenario::paper(), "per_period_search").unwrap();
-        shipped.name = s.name.clone();
-        shipped.description = s.description.clone();
-        shipped.why = s.why.clone();
-        assert_eq!(s, shipped);
-    }
-
-    #[test]
-    fn no_guardian_reinforcement_switches_off_only_the_guardians_eq_1() {
-        let mut base = Scenario::paper();
-        base.posture.alpha = 0.3;
-        base.height.alpha = 0.3;
-        let s = variant(&base, "no_guardian_reinforcement").unwrap();
-        assert_eq!((s.posture.alpha, s.height.alpha), (0.0, 0.0));
-        let mut back = s.clone();
-        back.posture.alpha = 0.3;
-        back.height.alpha = 0.3;
-        assert_eq!(back, base, "nothing else changes");
-    }
 
     #[test]
     fn a_run_comes_back_from_json_bit_for_bit() {

@@ -23,12 +23,12 @@
 //! CMAC's teaching architecture), not data, so there is none. Every random draw comes from
 //! the seed, and nothing reads the wall clock, so the same seed gives the same CSV bytes.
 
-use super::shared::{pretrain_in_sim, scenario_and_seed, sim_worlds};
+use super::shared::{pretrain_in_sim, scenario_and_seed};
 use crate::cli::FiguresArgs;
 use crate::output::OutDir;
 use anyhow::{bail, Result};
 use biped_control::checkpoint::{Checkpoint, Stage};
-use biped_control::learning::{self, Progress};
+use biped_control::learning::Progress;
 use biped_control::scenario::PretrainScope;
 use biped_control::{Controller, Scenario};
 use biped_eval::{
@@ -36,8 +36,9 @@ use biped_eval::{
     slope_posture_figure, walk_recorded, weight_n, RecordingSim, PLOT_WINDOW_S, SLOPE_FIGURE_DEG,
 };
 use biped_hw::{Emulator, EmulatorLink, EmulatorOptions, SerialOptions, SerialRobot};
-use biped_report::{Panel, PlotSpec, Table};
+use biped_report::{PlotSpec, Table};
 use biped_robot::Stoppable;
+use biped_run::RunBuilder;
 use biped_sim::Simulator;
 use std::fmt::Write as _;
 use std::process::ExitCode;
@@ -334,114 +335,10 @@ fn min(v: &[f64]) -> f64 {
 
 /// Figures 11 and 25-27, which need no learning run.
 fn algorithm_figures(scenario: &Scenario, seed: u64) -> Result<Vec<Made>> {
-    Ok(vec![fig11(scenario)?, fig25()?, fig26(seed)?, fig27()?])
-}
-
-/// Figure 11: the ideal foot positions of the scenario's gait (section 4.1).
-fn fig11(scenario: &Scenario) -> Result<Made> {
-    let (t11, s11) = biped_eval::pretraining::fig11(scenario)?;
-    let g = &scenario.gait;
-    let rx = column(&t11, "right_x_m");
-    let ry = column(&t11, "right_y_m");
-    let ours = format!(
-        "ideal feet from the scenario's gait: x a triangle wave of amplitude {:.3} m (S/2 = {:.3} m), y peaking at {:.3} m (H = {:.3} m), the feet half a period ({:.2} s) apart.",
-        (max(&rx) - min(&rx)) / 2.0,
-        g.step_length_m / 2.0,
-        max(&ry),
-        g.step_height_m,
-        g.period_s / 2.0
-    );
-    Ok(Made::new(11, t11, s11, ours))
-}
-
-/// Figure 25: the self-scaling reinforcement for three ranges (the appendix, eq. 9).
-fn fig25() -> Result<Made> {
-    let (cols, rows) = biped_learn::figures::fig25();
-    let t25 = Table::new(cols, rows)?;
-    let eps: Vec<String> = t25.columns[1..]
-        .iter()
-        .map(|c| {
-            let v: Vec<f64> = column(&t25, c)
-                .into_iter()
-                .filter(|v| v.is_finite())
-                .collect();
-            format!(
-                "{} {:.3}",
-                c.trim_start_matches("r_hat_range_"),
-                1.0 + min(&v)
-            )
-        })
-        .collect();
-    let spec = PlotSpec::new(
-        "Figure 25: r_hat(r), eq. 9, for rmax - rmin = 8, 2, 0.5",
-        "reinforcement r (dimensionless)",
-        vec![Panel::new("scaled reinforcement r_hat")],
-    );
-    let ours = format!(
-        "each curve runs from epsilon - 1 to 1 - epsilon over its own [rmin, rmax]; epsilon for rmax - rmin = {}: it grows as the range shrinks, as the paper says.",
-        eps.join(", ")
-    );
-    Ok(Made::new(25, t25, spec, ours))
-}
-
-/// Figure 26: SSR's rmax and rmin converging (the appendix, eqs. 10-13).
-fn fig26(seed: u64) -> Result<Made> {
-    let (cols, rows) = biped_learn::figures::fig26(2000, seed);
-    let t26 = Table::new(cols, rows)?;
-    let (hi, lo, r) = (
-        column(&t26, "rmax"),
-        column(&t26, "rmin"),
-        column(&t26, "r"),
-    );
-    let range: Vec<f64> = hi.iter().zip(&lo).map(|(a, b)| a - b).collect();
-    let tenth = range.len() / 10;
-    let outside = r
-        .iter()
-        .zip(hi.iter().zip(&lo))
-        .filter(|(r, (h, l))| **r > **h + 1e-12 || **r < **l - 1e-12)
-        .count();
-    let spec = PlotSpec::new(
-        "Figure 26: SSR's rmax and rmin (eqs. 10-13) on rewards whose mean rises and spread falls",
-        "time step (one reward and SSR update each)",
-        vec![Panel::new("reinforcement (dimensionless)")
-            .series(&["rmax", "rmin", "r"])
-            .points(&["r"])],
-    );
-    let ours = format!(
-        "rmax - rmin averages {:.3} over the first tenth of the {} steps and {:.3} over the last; {} of the rewards r (drawn as dots) lie outside [rmin, rmax].",
-        mean(&range[..tenth]),
-        range.len(),
-        mean(&range[range.len() - tenth..]),
-        outside
-    );
-    Ok(Made::new(26, t26, spec, ours))
-}
-
-/// Figure 27(b): a three-layer CMAC's output (appendix 7.1).
-fn fig27() -> Result<Made> {
-    let (cols, rows) = biped_learn::figures::fig27();
-    let t27 = Table::new(cols, rows)?;
-    let mut levels: Vec<i64> = Vec::new();
-    for a in column(&t27, "a") {
-        let thirds = (a * 3.0).round() as i64;
-        if levels.last() != Some(&thirds) {
-            levels.push(thirds);
-        }
-    }
-    let spec = PlotSpec::new(
-        "Figure 27(b): output of the three-layer CMAC with a03 = a12 = a22 = 1",
-        "input x (cells)",
-        vec![Panel::new("CMAC output a(x)")],
-    );
-    let ours = format!(
-        "the output steps through the levels {} (in thirds) from x = 0 to 12: learning in one box per layer spreads to the neighbouring cells.",
-        levels
-            .iter()
-            .map(|l| format!("{l}/3"))
-            .collect::<Vec<_>>()
-            .join(", ")
-    );
-    Ok(Made::new(27, t27, spec, ours))
+    Ok(biped_eval::algorithms::algorithm_figures(scenario, seed)?
+        .into_iter()
+        .map(|f| Made::new(f.number, f.table, f.spec, f.words))
+        .collect())
 }
 
 /// Learning in simulation from the pre-trained checkpoint, as `biped learn --sim` runs it
@@ -452,31 +349,20 @@ fn learn_in_sim(
     pretrained: &Checkpoint,
     pb: &indicatif::ProgressBar,
 ) -> Result<(Checkpoint, Progress)> {
-    let mut controller = Controller::new(scenario, seed)?;
-    controller.load(&pretrained.controller)?;
-    let mut progress = pretrained.progress.clone();
-    let sim = Simulator::new(scenario.robot.clone(), scenario.sim.clone(), seed)?;
-    let mut sim = Stoppable::new(sim, crate::signal::flag());
+    let mut run = RunBuilder::new(scenario, seed, pretrained)
+        .stop_flag(crate::signal::flag())
+        .build_in_sim()?;
     let max_s = scenario.learning.max_sim_hours * 3600.0;
     let n_avg = scenario.learning.average_episodes;
-    let result = learning::learn(
-        &mut sim,
-        &mut controller,
-        scenario,
-        seed,
-        &mut progress,
-        max_s,
-        &mut sim_worlds(scenario, seed),
-        &mut |p, _| {
-            pb.set_message(format!(
-                "learning in simulation: {:.3} sim h, {} episodes, average walk {:.1} s",
-                p.walking_s / 3600.0,
-                p.episodes,
-                p.average_walk_s(n_avg)
-            ));
-            Ok(crate::signal::learning_flow())
-        },
-    );
+    let result = run.learn(max_s, &mut |p, _| {
+        pb.set_message(format!(
+            "learning in simulation: {:.3} sim h, {} episodes, average walk {:.1} s",
+            p.walking_s / 3600.0,
+            p.episodes,
+            p.average_walk_s(n_avg)
+        ));
+        Ok(crate::signal::learning_flow())
+    });
     if crate::signal::stop_requested() {
         return Err(crate::exit::Interrupted {
             outputs: "stopped while learning in simulation".into(),
@@ -484,14 +370,8 @@ fn learn_in_sim(
         .into());
     }
     result?;
-    let learned = Checkpoint::new(
-        Stage::LearnedSim,
-        scenario,
-        seed,
-        controller.save(),
-        progress.clone(),
-        pretrained.pretrain.clone(),
-    );
+    let learned = run.checkpoint(Stage::LearnedSim);
+    let progress = run.progress().clone();
     Ok((learned, progress))
 }
 
@@ -738,36 +618,27 @@ fn hardware_phase(
         stop: Some(crate::signal::flag()),
         ..SerialOptions::emulator()
     };
-    let mut robot = SerialRobot::connect(
+    let robot = SerialRobot::connect(
         Box::new(EmulatorLink::new(emulator)),
         scenario.robot.clone(),
         options,
     )?;
-    let mut controller = Controller::new(&scenario, seed)?;
-    controller.load(&learned.controller)?;
-    let mut progress = Progress::default();
+    let mut run = RunBuilder::new(&scenario, seed, learned)
+        .progress(Progress::default())
+        .build_on(robot)?;
     let max_s = scenario.learning.max_sim_hours * 3600.0;
     let n_avg = scenario.learning.average_episodes;
-    let result = learning::learn(
-        &mut robot,
-        &mut controller,
-        &scenario,
-        seed,
-        &mut progress,
-        max_s,
-        &mut |_, _| Ok(()),
-        &mut |p, _| {
-            pb.set_message(format!(
-                "hardware phase: {:.3} h walking, {:.3} h dead, {} episodes",
-                p.walking_s / 3600.0,
-                p.dead_s / 3600.0,
-                p.episodes
-            ));
-            Ok(crate::signal::learning_flow())
-        },
-    );
+    let result = run.learn(max_s, &mut |p, _| {
+        pb.set_message(format!(
+            "hardware phase: {:.3} h walking, {:.3} h dead, {} episodes",
+            p.walking_s / 3600.0,
+            p.dead_s / 3600.0,
+            p.episodes
+        ));
+        Ok(crate::signal::learning_flow())
+    });
     // Torque off first, whatever happened, as `learn --hw` does.
-    let stopped = robot.emergency_stop();
+    let stopped = run.robot_mut().emergency_stop();
     if crate::signal::stop_requested() {
         return Err(crate::exit::Interrupted {
             outputs: "torque off; stopped in the hardware phase".into(),
@@ -776,6 +647,7 @@ fn hardware_phase(
     }
     result?;
     stopped?;
+    let progress = run.progress().clone();
     let [(_, curve, spec), _] = learning_figures(&progress, n_avg, true)?;
     Ok((curve, spec, progress))
 }

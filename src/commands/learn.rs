@@ -11,20 +11,19 @@
 //! (the unfinished one is not counted), so nothing learned is lost; exit 130.
 
 use super::shared::{
-    interrupted_pretraining, load_checkpoint, pretrain_in_sim, run_learned, scenario_and_seed,
-    scenario_for, sim_worlds, write_learning_figures,
+    interrupted_pretraining, load_checkpoint, pretrain_in_sim, scenario_and_seed, scenario_for,
+    write_learning_figures,
 };
 use crate::cli::LearnArgs;
 use crate::output::OutDir;
 use crate::summary::{self, LearnSummary};
 use anyhow::{bail, Result};
 use biped_control::checkpoint::{Checkpoint, Stage};
-use biped_control::learning::{self, Flow, Progress};
+use biped_control::learning::{Flow, Progress};
 use biped_control::pretrain::PretrainReport;
 use biped_control::{Controller, Scenario};
 use biped_eval::first_average;
-use biped_robot::Stoppable;
-use biped_sim::Simulator;
+use biped_run::{run_learned, RunBuilder};
 use std::process::ExitCode;
 use std::time::Instant;
 
@@ -131,51 +130,40 @@ fn learn_and_save(
     max_s: f64,
     quiet: bool,
 ) -> Result<(Progress, bool)> {
-    let pretrain_report = checkpoint.pretrain.clone();
-    let mut controller = Controller::new(scenario, seed)?;
-    controller.load(&checkpoint.controller)?;
-    let mut progress = checkpoint.progress.clone();
-    let sim = Simulator::new(scenario.robot.clone(), scenario.sim.clone(), seed)?;
-    let mut sim = Stoppable::new(sim, crate::signal::flag());
+    let mut run = RunBuilder::new(scenario, seed, checkpoint)
+        .stop_flag(crate::signal::flag())
+        .build_in_sim()?;
     let pb = crate::progress::bar(
         (max_s / 60.0).ceil() as u64,
         "learn [{bar:30}] {msg} {elapsed}",
         quiet,
     );
     let every = scenario.learning.checkpoint_every_sim_s;
-    let mut next_checkpoint = progress.walking_s + every;
+    let mut next_checkpoint = run.progress().walking_s + every;
+    let pretrain_report = &checkpoint.pretrain;
     let save = |progress: &Progress, controller: &Controller| -> Result<()> {
-        save_checkpoint(out, scenario, seed, progress, controller, &pretrain_report)
+        save_checkpoint(out, scenario, seed, progress, controller, pretrain_report)
     };
     let n_avg = scenario.learning.average_episodes;
     let mut save_error = None;
-    let result = learning::learn(
-        &mut sim,
-        &mut controller,
-        scenario,
-        seed,
-        &mut progress,
-        max_s,
-        &mut sim_worlds(scenario, seed),
-        &mut |p, c| {
-            pb.set_position((p.walking_s / 60.0) as u64);
-            pb.set_message(format!(
-                "{:.3} sim h, {} episodes, average walk {:.1} s, longest {:.1} s",
-                p.walking_s / 3600.0,
-                p.episodes,
-                p.average_walk_s(n_avg),
-                p.longest_walk_s
-            ));
-            if p.walking_s >= next_checkpoint {
-                next_checkpoint = p.walking_s + every;
-                if let Err(e) = save(p, c) {
-                    save_error = Some(e);
-                    return Ok(Flow::Stop);
-                }
+    let result = run.learn(max_s, &mut |p, c| {
+        pb.set_position((p.walking_s / 60.0) as u64);
+        pb.set_message(format!(
+            "{:.3} sim h, {} episodes, average walk {:.1} s, longest {:.1} s",
+            p.walking_s / 3600.0,
+            p.episodes,
+            p.average_walk_s(n_avg),
+            p.longest_walk_s
+        ));
+        if p.walking_s >= next_checkpoint {
+            next_checkpoint = p.walking_s + every;
+            if let Err(e) = save(p, c) {
+                save_error = Some(e);
+                return Ok(Flow::Stop);
             }
-            Ok(crate::signal::learning_flow())
-        },
-    );
+        }
+        Ok(crate::signal::learning_flow())
+    });
     pb.finish_and_clear();
     if let Some(e) = save_error {
         return Err(e);
@@ -187,8 +175,8 @@ fn learn_and_save(
             return Err(e.into());
         }
     }
-    save(&progress, &controller)?;
-    Ok((progress, interrupted))
+    save(run.progress(), run.controller())?;
+    Ok((run.progress().clone(), interrupted))
 }
 
 /// `checkpoint.json`: the controller as it is and the progress of the finished episodes.

@@ -24,6 +24,7 @@ use biped_eval::summary::{average_walk_s, falls};
 use biped_eval::walk::robot_walk_figure;
 use biped_eval::{checkpoint_controller, checkpoint_schedule, first_average, walk_recorded};
 use biped_hw::{ConsoleOperator, LinkStats, Operator, Pacing, Restart, SerialOptions, SerialRobot};
+use biped_run::{Run, RunBuilder};
 use std::path::Path;
 use std::process::ExitCode;
 use std::time::Instant;
@@ -90,39 +91,26 @@ pub fn run(args: LearnArgs, quiet: bool) -> Result<ExitCode> {
     let scenario = hardware_scenario(&checkpoint, from, args.common.scenario.as_deref())?;
     let seed = args.common.seed.unwrap_or(checkpoint.seed);
     let out = prepare_out_dir(&args.common, "learn-hw", &scenario, seed, &[from])?;
-    let mut robot = open(&port, &scenario, args.baud, args.no_pacing, args.auto_reset)?;
+    let robot = open(&port, &scenario, args.baud, args.no_pacing, args.auto_reset)?;
     out.scenario(&scenario, seed)?;
     let started = Instant::now();
-    let mut controller = Controller::new(&scenario, seed)?;
-    controller.load(&checkpoint.controller)?;
     // The hardware phase starts its own learning curve (Figure 14).
-    let mut progress = if checkpoint.stage == Stage::LearnedHardware {
+    let progress = if checkpoint.stage == Stage::LearnedHardware {
         checkpoint.progress.clone()
     } else {
         Default::default()
     };
+    let mut run = RunBuilder::new(&scenario, seed, &checkpoint)
+        .progress(progress)
+        .build_on(robot)?;
     let max_s = args.max_hours.unwrap_or(scenario.learning.max_sim_hours) * 3600.0;
     let n_avg = scenario.learning.average_episodes;
-    let result = learn_on_robot(
-        &mut robot,
-        &mut controller,
-        &scenario,
-        seed,
-        &mut progress,
-        max_s,
-        quiet,
-    );
+    let result = learn_on_robot(&mut run, max_s, quiet);
     // Torque off before anything else, whatever happened.
-    let ending = Ending::of(result.map_err(anyhow::Error::from), &mut robot);
-    let stats = robot.stats();
-    let c = Checkpoint::new(
-        Stage::LearnedHardware,
-        &scenario,
-        seed,
-        controller.save(),
-        progress.clone(),
-        checkpoint.pretrain.clone(),
-    );
+    let ending = Ending::of(result.map_err(anyhow::Error::from), run.robot_mut());
+    let stats = run.robot_mut().stats();
+    let c = run.checkpoint(Stage::LearnedHardware);
+    let progress = run.progress().clone();
     out.json("checkpoint.json", &c)?;
     write_learning_figures(&out, &progress, n_avg, true)?;
     let wall_s = started.elapsed().as_secs_f64();
@@ -244,41 +232,29 @@ fn learn_report(progress: &Progress, out: &OutDir) -> ExitCode {
 /// The learning loop on the robot, with a progress bar, until `max_s` of walking, a confirmed
 /// walk, or a signal.
 fn learn_on_robot(
-    robot: &mut SerialRobot,
-    controller: &mut Controller,
-    scenario: &Scenario,
-    seed: u64,
-    progress: &mut Progress,
+    run: &mut Run<'_, SerialRobot>,
     max_s: f64,
     quiet: bool,
 ) -> Result<(), ControlError> {
-    let n_avg = scenario.learning.average_episodes;
+    let n_avg = run.scenario().learning.average_episodes;
     let pb = crate::progress::bar(
         (max_s / 60.0).ceil() as u64,
         "learn --hw [{bar:30}] {msg} {elapsed}",
         quiet,
     );
-    let result = learning::learn(
-        robot,
-        controller,
-        scenario,
-        seed,
-        progress,
-        max_s,
-        // A real robot is the robot it is (`learn --hw` refuses `learning.randomised`).
-        &mut |_, _| Ok(()),
-        &mut |p, _| {
-            pb.set_position((p.walking_s / 60.0) as u64);
-            pb.set_message(format!(
-                "{:.3} h walking, {:.3} h dead, {} episodes, average walk {:.1} s",
-                p.walking_s / 3600.0,
-                p.dead_s / 3600.0,
-                p.episodes,
-                p.average_walk_s(n_avg)
-            ));
-            Ok(crate::signal::learning_flow())
-        },
-    );
+    // A real robot is the robot it is (`learn --hw` refuses `learning.randomised`), as a run
+    // built on a robot is.
+    let result = run.learn(max_s, &mut |p, _| {
+        pb.set_position((p.walking_s / 60.0) as u64);
+        pb.set_message(format!(
+            "{:.3} h walking, {:.3} h dead, {} episodes, average walk {:.1} s",
+            p.walking_s / 3600.0,
+            p.dead_s / 3600.0,
+            p.episodes,
+            p.average_walk_s(n_avg)
+        ));
+        Ok(crate::signal::learning_flow())
+    });
     pb.finish_and_clear();
     result
 }

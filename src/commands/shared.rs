@@ -1,24 +1,21 @@
 //! Not a command: what several commands share, so that no command module imports another.
 //! Reading the scenario and seed a command runs, the world flags, checkpoints and the
 //! scenario a checkpoint is run with (`eval` in simulation and on the robot, `learn`,
-//! `robustness`), the simulator's side of randomised learning (`learn`, `figures`, and
-//! `bench` and `ablate` through `outcome`), pre-training on a fresh simulator (section 4.1:
-//! `pretrain`, `learn`, `figures`), the robustness grid (`robustness`, and `bench` and
-//! `ablate` through `outcome`), and writing the learning figures that `biped_eval` builds
-//! (Figures 13, 14 and 24 of section 4.3). The interrupt flag they all hand to the libraries
-//! is `crate::signal`'s.
+//! `robustness`), pre-training with progress bars (section 4.1: `pretrain`, `learn`,
+//! `figures`), a case of the robustness grid (`robustness`), and writing the learning
+//! figures that `biped_eval` builds (Figures 13, 14 and 24 of section 4.3). What a run is
+//! and how it learns is `biped_run`'s; the interrupt flag every command hands to the
+//! libraries is `crate::signal`'s.
 
 use crate::cli::Common;
 use crate::output::OutDir;
 use crate::summary::{self, InterruptedPretrainingSummary};
 use anyhow::{bail, Context, Result};
-use biped_control::checkpoint::{Checkpoint, Stage};
+use biped_control::checkpoint::Checkpoint;
 use biped_control::learning::Progress;
-use biped_control::pretrain::{pretrain, PretrainReport};
-use biped_control::robustness::{self, CaseResult, Learned, CASES};
-use biped_control::{ControlError, Controller, Scenario};
-use biped_robot::Stoppable;
-use biped_sim::Simulator;
+use biped_control::pretrain::PretrainReport;
+use biped_control::robustness::{CaseResult, Learned};
+use biped_control::{Controller, Scenario};
 use std::path::Path;
 use std::time::Instant;
 
@@ -153,30 +150,20 @@ pub fn write_learning_figures(
     Ok(())
 }
 
-/// All three pre-training phases (section 4.1) on a fresh simulator; the checkpoint they
-/// produce. A signal stops them at the next control period.
+/// All three pre-training phases (section 4.1) on a fresh simulator (`biped_run`), with
+/// progress bars; the checkpoint they produce. A signal stops them at the next control period.
 pub fn pretrain_in_sim(
     scenario: &Scenario,
     seed: u64,
     quiet: bool,
 ) -> Result<(Checkpoint, PretrainReport)> {
-    let sim = Simulator::new(scenario.robot.clone(), scenario.sim.clone(), seed)?;
-    let mut sim = Stoppable::new(sim, crate::signal::flag());
     let mut bars = crate::progress::PhaseBars::new(quiet);
-    let result = pretrain(scenario, &mut sim, seed, &mut |name, f| {
-        bars.update(name, f)
-    });
+    let result =
+        biped_run::pretrain_in_sim(scenario, seed, crate::signal::flag(), &mut |name, f| {
+            bars.update(name, f)
+        });
     bars.finish();
-    let (state, report) = result?;
-    let checkpoint = Checkpoint::new(
-        Stage::Pretrained,
-        scenario,
-        seed,
-        state,
-        Progress::default(),
-        Some(report.clone()),
-    );
-    Ok((checkpoint, report))
+    Ok(result?)
 }
 
 /// The error to return when pre-training failed with `e`: if a signal stopped it, the
@@ -211,59 +198,15 @@ pub fn interrupted_pretraining(
     .into()
 }
 
-/// Whether a learning run's controller is learned: it was confirmed, and confirmed again
-/// after the continued learning if the scenario asked for any (`learn`, and `bench` and
-/// `ablate` through `outcome`).
-pub fn run_learned(scenario: &Scenario, progress: &Progress) -> bool {
-    if scenario.learning.continue_sim_hours > 0.0 {
-        progress.continued && progress.learned_after_continuing
-    } else {
-        progress.learned
-    }
-}
-
-/// The robustness grid of one frozen controller, in case order (for `bench` and `ablate`).
-pub fn run_grid(learned: Learned, episodes: u64) -> Result<Vec<CaseResult>> {
-    (0..CASES.len())
-        .map(|case| run_case(learned, case, episodes))
-        .collect()
-}
-
-/// One case of the robustness grid, `episodes` walks on the simulator.
+/// One case of the robustness grid, `episodes` walks on the simulator (`biped_run::grid`),
+/// stopped by SIGINT or SIGTERM at the next control period.
 pub fn run_case(learned: Learned, case: usize, episodes: u64) -> Result<CaseResult> {
-    let mut make = |s: &Scenario| -> Result<Stoppable<Simulator>, ControlError> {
-        let sim = Simulator::new(s.robot.clone(), s.sim.clone(), learned.seed)
-            .map_err(|e| ControlError::Scenario(e.to_string()))?;
-        // A signal stops the case at the next control period.
-        Ok(Stoppable::new(sim, crate::signal::flag()))
-    };
-    Ok(robustness::run_case(
+    Ok(biped_run::grid::run_case(
         learned,
         case,
-        episodes as usize,
-        &mut make,
+        episodes,
+        &crate::signal::flag(),
     )?)
-}
-
-/// The simulator's side of `learning::WorldChange`: rebuild the simulator whenever an
-/// episode's robot or world differs from the one it has (`learning.randomised`), keeping it
-/// otherwise. `built` is what the simulator was built from.
-pub fn sim_worlds(
-    built: &Scenario,
-    seed: u64,
-) -> impl FnMut(&mut Stoppable<Simulator>, &Scenario) -> Result<(), ControlError> {
-    let mut current = (built.robot.clone(), built.sim.clone());
-    move |sim, world| {
-        if current.0 != world.robot || current.1 != world.sim {
-            world
-                .validate("a randomised learning episode")
-                .map_err(|e| ControlError::Scenario(e.to_string()))?;
-            *sim.inner_mut() = Simulator::new(world.robot.clone(), world.sim.clone(), seed)
-                .map_err(|e| ControlError::Scenario(e.to_string()))?;
-            current = (world.robot.clone(), world.sim.clone());
-        }
-        Ok(())
-    }
 }
 
 /// The output directory of a run of `command` from the common flags (`--out`, `--force`),

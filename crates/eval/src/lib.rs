@@ -19,6 +19,7 @@
 //!   are drawn;
 //! - [`learning`]: the learning curve (Figure 13 in simulation, 14 on hardware) and the
 //!   posture intervention frequency (Figure 24) of section 4.3;
+//! - [`algorithms`]: Figures 11 and 25-27 with what ours shows, which need no learning run;
 //! - [`pretraining`]: Figure 11 (the ideal foot positions of section 4.1) and Figures 19-21 of
 //!   a checkpoint's CPG against the ideal gait.
 //!
@@ -26,6 +27,7 @@
 //! `biped` binary writes through its output directory), so nothing here touches the file
 //! system, and nothing here prints.
 
+pub mod algorithms;
 mod error;
 pub mod frozen;
 pub mod learning;
