@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""The frozen-walk test of `biped learn`, for any policy on biped/Biped-v0: N walks (3 by
+"""The frozen-walk test of `biped learn`, for any policy on biped/Biped-v1: N walks (3 by
 default) of the scenario's target time (80 s), deterministic actions, no learning; a walk
 passes as `learn --sim` counts a target walk (`EpisodeSummary::walked`): the whole target time
 without failure and at least half the commanded distance by encoder odometry.

@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""Real-time factor of biped/Biped-v0 beside `biped sim` (issue 14: within 20 %).
+"""Real-time factor of biped/Biped-v1 beside `biped sim` (issue 14: within 20 %).
 
 Both hold the standing pose for the same simulated time on the same scenario: `biped sim
 --controller stand --duration D` (its summary.json's `real_time_factor`: simulated seconds over

@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""Train PPO or SAC (Stable-Baselines3) on biped/Biped-v0 with the RL Zoo's Walker2d settings,
+"""Train PPO or SAC (Stable-Baselines3) on biped/Biped-v1 with the RL Zoo's Walker2d settings,
 and test the policy with the frozen-walk test of `biped learn` (bench/peers/confirm.py).
 
     python bench/peers/train.py --algo ppo --seed 1 --sim-hours 1 --out bench/peers/runs/ppo-seed1

@@ -1,4 +1,4 @@
-"""``biped/Biped-v0``: the simulated biped, one 10 ms control period per step.
+"""``biped/Biped-v1``: the simulated biped, one 10 ms control period per step.
 
 The physics, the sensors, the host's target filter, the failure rule, the episode (80 s, the
 step-length ramps, the gait clock) and the critics are the Rust code of ``biped`` itself
@@ -70,6 +70,23 @@ them (80 s without failure and at least half the commanded distance by encoder o
 
 ``reset(seed=s)``: episode n after it starts from ``episode_seed(s, n)``, the start of episode
 n of ``biped learn --sim --seed s``; the same seed and actions give the same bytes.
+
+Version history:
+
+- v1 (2026-12-22): the id changed because the reward and the robot had changed under v0.
+  Nothing else differs from v0's last state. The robot is the one ``results/README.md`` calls
+  "the robot of 2026-12-21": RE 40 motors behind ESCON 70/10 amplifiers set to 5.77 A
+  continuous and 15 A peak, each motor's winding solved inside the physics step and its
+  electrics integrated at 0.25 ms, rapier at 3 substeps of 5 Gauss-Seidel passes. The reward
+  is ``alive + progress + paper``, with ``progress`` clipped to [-1, 1].
+- v0 (2026-12-16, gone): first registered with ``progress`` unclipped and weighted 2. Then,
+  under the same id, ``progress`` was clipped to [-1, 1] at weight 1 (a PPO policy had learned
+  to dive for unclipped progress); the torso went from 10 to 8 kg and the hip and knee PID
+  gains from 200 and 360 to 100 and 150 V/rad; the amplifiers went from ESCON 50/5 (5 A
+  continuous) to ESCON 70/10 at 5.77 A (2026-12-16); and the motors' windings moved inside
+  the physics step (2026-12-21), which changed every trajectory and the energy term. Results
+  made under v0 are therefore not all of one environment. ``gymnasium.make("biped/Biped-v0")``
+  raises ``gymnasium.error.DeprecatedEnv`` saying so.
 """
 
 from __future__ import annotations
@@ -80,7 +97,7 @@ from typing import Any
 
 import gymnasium as gym
 import numpy as np
-from gymnasium import spaces
+from gymnasium import error, spaces
 
 from biped_gym import _biped
 
@@ -88,6 +105,21 @@ OBSERVATION_FIELDS: list[tuple[str, str, float, float]] = list(_biped.Env.observ
 REWARD_TERMS: list[str] = list(_biped.Env.reward_terms())
 JOINTS = ("right hip", "right knee", "right ankle", "left hip", "left knee", "left ankle")
 WEIGHTS = ("alive", "progress", "paper")
+
+V0_GONE = (
+    "biped/Biped-v0 is gone: use biped/Biped-v1. Under the v0 id the reward and the robot "
+    "changed: the progress term was clipped to [-1, 1] at weight 1 (it was unclipped at "
+    "weight 2), the torso went from 10 to 8 kg with softer hip and knee PID gains, the "
+    "amplifiers became ESCON 70/10s at 5.77 A continuous (ESCON 50/5s at 5 A before), and "
+    "the motors' windings moved inside the physics step (2026-12-21), which changed every "
+    "walk and the energy term. v1 is the environment as it is now; the version history is "
+    "in the docstring of biped_gym.env."
+)
+
+
+def refuse_v0(**kwargs: Any) -> gym.Env:
+    """The entry point of ``biped/Biped-v0``: it only raises, naming what changed in v1."""
+    raise error.DeprecatedEnv(V0_GONE)
 
 
 class BipedEnv(gym.Env):

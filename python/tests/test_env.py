@@ -1,4 +1,4 @@
-"""biped/Biped-v0: Gymnasium's checker, seeded determinism, the failure rule, bad input."""
+"""biped/Biped-v1: Gymnasium's checker, seeded determinism, the failure rule, bad input."""
 
 import json
 import math
