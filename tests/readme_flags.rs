@@ -3,7 +3,7 @@
 //! does not take. Only table rows count (lines starting with `|`), not the prose.
 //!
 //! The tables: a row of the command table starts with `` `biped NAME `` in its first cell; a
-//! row of a flag table has its flags (`` `--flag ...` ``) in its first cell and, in its
+//! row of a flag table has its flags (`` `--flag ...` ``, `` `-h`, `--help` ``) in its first cell and, in its
 //! second, the commands that take them: `` `biped` `` for the global flags, `` `NAME` `` for
 //! a command, or the words "every command".
 
@@ -155,7 +155,7 @@ fn compare(
         let (Some(first), Some(second)) = (r.first(), r.get(1)) else {
             continue;
         };
-        if !first.starts_with("`--") {
+        if !first.starts_with("`-") {
             continue;
         }
         let names = commands_named(second, commands);
