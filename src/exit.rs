@@ -1,4 +1,4 @@
-//! Exit codes and the one-line error message (README, "Exit codes"). A command returns
+//! Exit codes and the one-line error message (RUNNING.md, "Exit codes"). A command returns
 //! `Ok(code)` when it ran (0 done, 1 ran but missed its goal) and `Err` otherwise; the error's
 //! chain says which of the other codes applies: 130 when a signal stopped the run, 3 when the
 //! environment failed (an output could not be written, the serial link or the robot failed, a

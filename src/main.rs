@@ -4,7 +4,7 @@
 //! port.
 //!
 //! The binary is thin: it parses flags, builds the objects of the library crates, runs them
-//! and writes what they return. `main` -> `run` -> `ExitCode`, as the README's table says
+//! and writes what they return. `main` -> `run` -> `ExitCode`, as RUNNING.md's table says
 //! (`exit`): 0 when the run did what it was asked, 1 when it ran but failed its goal (did not
 //! learn, fell), 2 for bad input (a flag, a scenario, a checkpoint, a port) with a one-line
 //! message, 3 when the environment failed (a full disk, a broken serial link), 130 when
