@@ -202,13 +202,22 @@ fn the_port_finds_what_the_script_finds() {
         .iter()
         .map(|f| format!("{} {} {} {}", f.lines, f.path, f.line, f.name))
         .collect();
-    assert_eq!(printed, ported, "the script's lines (left) and the port's (right)");
-    assert!(!printed.is_empty(), "the script found no function over {OVER_LINES} lines");
+    assert_eq!(
+        printed, ported,
+        "the script's lines (left) and the port's (right)"
+    );
+    assert!(
+        !printed.is_empty(),
+        "the script found no function over {OVER_LINES} lines"
+    );
 }
 
 #[test]
 fn the_count_follows_the_scripts_rule() {
-    assert_eq!(fn_line("    pub(crate) fn run_x(a: u8) {"), Some(("    ", "run_x")));
+    assert_eq!(
+        fn_line("    pub(crate) fn run_x(a: u8) {"),
+        Some(("    ", "run_x"))
+    );
     assert_eq!(fn_line("pub const fn k() -> u8 {"), Some(("", "k")));
     assert_eq!(fn_line("    async fn a() {"), Some(("    ", "a")));
     assert_eq!(fn_line("    pub(in crate) fn no() {"), None);

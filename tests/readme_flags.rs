@@ -145,7 +145,9 @@ fn compare(
             })
         });
         if !listed {
-            missing.push(format!("subcommand `{c}` (no row starting with `{TOP} {c}`)"));
+            missing.push(format!(
+                "subcommand `{c}` (no row starting with `{TOP} {c}`)"
+            ));
         }
     }
     // (flag, command) pairs the flag tables list.
@@ -215,12 +217,22 @@ fn the_help_texts_parse() {
     assert!(commands.len() >= 12, "{commands:?}");
     let flags = |c: &str| helps[c].iter().map(String::as_str).collect::<Vec<_>>();
     assert_eq!(flags(TOP), ["--help", "--quiet", "--version"]);
-    for f in ["--sim", "--hw", "--from", "--pretrain", "--quiet", "--help", "--baud"] {
+    for f in [
+        "--sim",
+        "--hw",
+        "--from",
+        "--pretrain",
+        "--quiet",
+        "--help",
+        "--baud",
+    ] {
         assert!(flags("learn").contains(&f), "learn: {:?}", flags("learn"));
     }
     // The sim help's "possible values" lines (`- stand: ...`) are not flags.
     assert!(flags("sim").contains(&"--controller"));
-    assert!(flags("sim").iter().all(|f| f.starts_with("--") && f.len() > 2));
+    assert!(flags("sim")
+        .iter()
+        .all(|f| f.starts_with("--") && f.len() > 2));
 }
 
 #[test]
@@ -253,7 +265,10 @@ fn a_missing_row_is_named() {
     let set = |fs: &[&str]| fs.iter().map(|f| f.to_string()).collect::<BTreeSet<_>>();
     helps.insert(TOP.to_string(), set(&["--help", "--quiet"]));
     helps.insert("sim".to_string(), set(&["--help", "--quiet", "--duration"]));
-    helps.insert("eval".to_string(), set(&["--help", "--quiet", "--duration", "--hw"]));
+    helps.insert(
+        "eval".to_string(),
+        set(&["--help", "--quiet", "--duration", "--hw"]),
+    );
     let readme = "\
 The prose says --hw and `biped eval`, which does not count.\n\
 | command | what |\n|---|---|\n| `biped sim [--duration S]` | runs |\n| `biped help` | help |\n\
