@@ -7,7 +7,7 @@
 //! as given, first; then one switch each: a guardian off, SRV for SSR, no search, no
 //! pre-training, ...).
 //!
-//! Every run's final controller is walked frozen afterwards (`super::outcome`): cost of
+//! Every run's final controller is walked frozen afterwards (`biped_run::outcome`): cost of
 //! transport, obstacle hits per step and, with `--robustness-episodes`, the robustness
 //! grid. Each variant is compared with the first one, paired by seed (`crate::stats`), in
 //! `comparison.md` and `comparison.json`: learned runs, cost of transport and robustness

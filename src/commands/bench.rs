@@ -1,7 +1,7 @@
 //! `biped bench`: the headline measurement, how long learning takes and what it gives: for
 //! each seed, pre-training and learning on the scenario in one process, timed on the wall
 //! clock, with the simulated hours it took, then the final controller walked frozen
-//! (`super::outcome`: its confirmation walks, cost of transport, obstacle hits per step, the
+//! (`biped_run::outcome`: its confirmation walks, cost of transport, obstacle hits per step, the
 //! robustness grid). Timing belongs here, never in tests. The seeds are a sweep
 //! (`crate::sweep`): run on `--jobs` threads, or as `--shard K/N` slices joined by `biped
 //! merge`.
