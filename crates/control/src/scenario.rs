@@ -914,6 +914,11 @@ pub const EMBEDDED: &[Embedded] = &[
         text: include_str!("../../../scenarios/symmetric-cpg.json"),
     },
     Embedded {
+        name: "hardware-foot-placement",
+        label: "<embedded scenarios/hardware-foot-placement.json>",
+        text: include_str!("../../../scenarios/hardware-foot-placement.json"),
+    },
+    Embedded {
         name: "per-period-search",
         label: "<embedded scenarios/per-period-search.json>",
         text: include_str!("../../../scenarios/per-period-search.json"),

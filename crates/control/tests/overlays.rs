@@ -240,3 +240,16 @@ fn an_overlay_error_names_the_files_and_a_bad_value_names_the_chain() {
     assert_eq!(s.cpg.size, Scenario::paper().cpg.size);
     std::fs::remove_dir_all(&dir).unwrap();
 }
+
+/// `scenarios/hardware-foot-placement.json` is the emulated robot with foot placement exactly
+/// as `foot_placement` (`Scenario::with_foot_placement`) adds it to any scenario.
+#[test]
+fn hardware_foot_placement_is_the_emulated_robot_with_the_shipped_foot_placement() {
+    let shipped = Scenario::embedded("hardware-foot-placement").unwrap();
+    let mut built = Scenario::hardware().with_foot_placement();
+    built.name = shipped.name.clone();
+    built.description = shipped.description.clone();
+    built.why = shipped.why.clone();
+    assert_eq!(shipped, built);
+    assert!(shipped.foot_placement.enabled && shipped.learning.randomised.enabled);
+}
