@@ -6,7 +6,7 @@ checkpoint and R: the walks' lengths and whether all three walked the 80 s.
 
 The window of R a controller walks in says how far from its learned joint angles the gait
 can be pushed before it falls; slopes, backlash, an uneven floor and a heavier cart all push
-the ankles off by comparable angles (results/README.md, issue 10).
+the ankles off by comparable angles (results/archive/README.md, "Why no seed walks the slopes ...", 2026-12-21).
 
     python3 scripts/ankle_zero_tolerance.py target/release/biped out.csv CHECKPOINT...
     python3 scripts/ankle_zero_tolerance.py --summary out.csv...

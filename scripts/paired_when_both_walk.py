@@ -7,7 +7,7 @@ including a controller that falls at once, whose cost of transport (energy over 
 centimetres) can be twenty times a walk's. This script says what the difference is among
 walks that walk. It is descriptive, not the declared test.
 
-    python3 scripts/paired_when_both_walk.py results/ablation-reinforcement-tr/ablation.json paper no_reinforcement
+    python3 scripts/paired_when_both_walk.py results/archive/ablation-reinforcement-tr/ablation.json paper no_reinforcement
 
 Prints, per variant, the runs confirmed and those under 5 % obstacle hits; both variants' median cost of transport over every run, the seeds used, both medians
 over them, and the relative difference of the means

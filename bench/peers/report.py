@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""The peers table of results/README.md: every bench/peers/runs/*/summary.json (train.py)
+"""The peers table of results/archive/README.md: every bench/peers/runs/*/summary.json (train.py)
 beside the paper architecture's runs of `biped bench` (its bench.json).
 
     python bench/peers/report.py --bench "biped bench=bench/peers/runs/biped-bench-paper/bench.json"

@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# The peers benchmark of results/README.md, one training at a time, niced: PPO seeds 1-3,
+# The peers benchmark of results/archive/README.md, one training at a time, niced: PPO seeds 1-3,
 # then SAC seed 1, each with a budget of 1 simulated hour on the embedded paper scenario.
 # SAC is tested every 2 simulated minutes (PPO every 10), so that a run stopped early still
 # has a recent frozen-walk test in its summary.json.

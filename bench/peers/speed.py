@@ -5,7 +5,7 @@ settings: SB3's defaults, batch 256, a 256 x 256 MLP), and a 256 x 256 matrix pr
 
     python bench/peers/speed.py
 
-The numbers quoted in results/README.md (issue 14, 2026-12-21) came from this script.
+The numbers quoted in results/archive/README.md (the peers, 2026-12-21) came from this script.
 """
 
 import time

@@ -1,7 +1,7 @@
 //! Trace the reinforcement of learning period by period: each critic's judgement, the
 //! total critic r (Figure 10), SSR's range [rmin, rmax] (eqs. 10-13) and the scaled
 //! reinforcement r_hat (eq. 9) that eq. (1) multiplies. The measurement behind the study
-//! of r_hat's sign in results/README.md ("What eq. (1) changes").
+//! of r_hat's sign in results/archive/README.md ("r_hat's sign, and the guardians' own eq. (1)").
 //!
 //! `cargo run --release -p biped-control --example reinforcement_trace -- CHECKPOINT SEED
 //! EPISODES OUT.csv` loads a checkpoint (`biped pretrain --out DIR` writes one), runs

@@ -116,7 +116,7 @@ pub enum CheckpointError {
 ///
 /// - `actor.episode_search.trust_region_rad`: 0, an unbounded search. The field came after
 ///   format version 2, and every checkpoint written since holds it; one without it (the
-///   learned checkpoints of `results/paper` and `results/symmetric`, say) learned before
+///   learned checkpoints of `results/archive/paper` and `results/archive/symmetric`, say) learned before
 ///   the trust region existed.
 ///
 /// The other fields whose default was dropped (`cpg.teacher_trust_delay_s`,

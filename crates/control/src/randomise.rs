@@ -12,7 +12,7 @@
 //! setting's largest (either sign where the setting is two-sided). One change at a time keeps
 //! a fall attributable and the walks learnable; every change at once at its full size is a
 //! robot no one builds. One exception, off by default: `ankle_encoder_zero_rad` miscalibrates
-//! the ankles of every changed episode on top of its one change (results/README.md measured
+//! the ankles of every changed episode on top of its one change (results/archive/README.md measured
 //! that the learned gait falls with its ankles 0.02 rad off, and tried teaching it this way).
 //!
 //! The draw is seeded by the episode's start seed, so the two episodes of an episode-search
@@ -66,7 +66,7 @@ pub struct RandomisedLearning {
     pub ground_roughness_m: f64,
     /// Ankle encoders miscalibrated by a draw uniform in +- this, in every changed episode
     /// on top of its one change (an independent draw; 0, the default, draws nothing). It
-    /// teaches the gait the ankle window results/README.md measures; off unless set.
+    /// teaches the gait the ankle window results/archive/README.md measures; off unless set.
     #[serde(default, skip_serializing_if = "biped_robot::validate::is_zero")]
     pub ankle_encoder_zero_rad: f64,
 }

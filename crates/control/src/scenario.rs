@@ -996,8 +996,8 @@ impl Scenario {
         // hardware phase starts with walks that fall within seconds, whose mean posture is
         // the fall's, not the walk's: learned there it moved to 0.18 rad (seed 1, past
         // the posture band) and the walks shortened from 3.9 to 2.7 s over the hour; kept,
-        // they started at 16.9 s and rose to 26 s (results/README.md, "The hardware phase
-        // with foot placement"). The gains go on being learned.
+        // they started at 16.9 s and rose to 26 s (results/archive/README.md, "Declared before the hardware
+        // phase was run on the report seeds with foot placement"). The gains go on being learned.
         s.foot_placement.reference_rate = 0.0;
         s
     }

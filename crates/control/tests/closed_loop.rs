@@ -134,7 +134,7 @@ fn a_checkpoint_of_another_version_or_damaged_is_refused() {
 }
 
 /// A checkpoint written before `actor.episode_search.trust_region_rad` existed (the learned
-/// ones of results/paper and results/symmetric) learned with an unbounded search, and reads so:
+/// ones of results/archive/paper and results/archive/symmetric) learned with an unbounded search, and reads so:
 /// 0, not the shipped 0.01 that a scenario file now has to give.
 #[test]
 fn a_checkpoint_from_before_the_trust_region_reads_as_unbounded() {
