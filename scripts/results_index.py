@@ -26,7 +26,8 @@ Both modes check, and exit 1 naming the path when a check fails:
 - an entry under archive/ is superseded, one outside it current (documents aside); a
   superseded entry says by what or why, and its superseded_by is an entry;
 - a directory with a run manifest (.biped-run.json) names that command (`biped ... CMD`);
-- every relative link in results/README.md, results/archive/README.md and the index itself
+- every relative link in results/README.md, results/archive/README.md, the index itself and
+  the repository's README.md, ARCHITECTURE.md and RUNNING.md
   points to an existing path (and a #fragment into a Markdown file to one of its headings).
 
 The commit column cannot make the check fail after a later commit. It is the commit that
@@ -55,8 +56,11 @@ from pathlib import Path
 
 ROOT = Path(__file__).resolve().parent.parent
 
-# Files whose relative links are checked, besides the index itself.
+# Files whose relative links are checked, besides the index itself: under results/, and the
+# repository's own documents, which link into results/ (a moved directory or a renamed
+# heading there breaks them).
 LINKED_DOCS = ["README.md", "archive/README.md"]
+ROOT_DOCS = ["README.md", "ARCHITECTURE.md", "RUNNING.md"]
 
 FIELDS = {"status", "holds", "command", "superseded_by", "reason", "commit", "document"}
 
@@ -338,6 +342,10 @@ def main() -> int:
         problems += check_links(index_path, text, root, index_path)
         for doc in LINKED_DOCS:
             d = results / doc
+            if d.is_file():
+                problems += check_links(d, d.read_text(), root, index_path)
+        for doc in ROOT_DOCS:
+            d = root / doc
             if d.is_file():
                 problems += check_links(d, d.read_text(), root, index_path)
     if not problems:
