@@ -31,6 +31,7 @@ use biped_control::checkpoint::{Checkpoint, Stage};
 use biped_control::learning::Progress;
 use biped_control::scenario::PretrainScope;
 use biped_control::{Controller, Scenario};
+use biped_eval::columns::{column, max, mean, min};
 use biped_eval::{
     checkpoint_controller, checkpoint_schedule, learned_command_figures, learning_figures,
     slope_posture_figure, walk_recorded, weight_n, RecordingSim, PLOT_WINDOW_S, SLOPE_FIGURE_DEG,
@@ -311,26 +312,6 @@ fn interrupted(out: &OutDir) -> anyhow::Error {
         ),
     }
     .into()
-}
-
-/// The values of column `name`.
-fn column(table: &Table, name: &str) -> Vec<f64> {
-    match table.column_index(name) {
-        Some(i) => table.rows.iter().map(|r| r[i]).collect(),
-        None => Vec::new(),
-    }
-}
-
-fn mean(v: &[f64]) -> f64 {
-    v.iter().sum::<f64>() / v.len().max(1) as f64
-}
-
-fn max(v: &[f64]) -> f64 {
-    v.iter().copied().fold(f64::NEG_INFINITY, f64::max)
-}
-
-fn min(v: &[f64]) -> f64 {
-    v.iter().copied().fold(f64::INFINITY, f64::min)
 }
 
 /// Figures 11 and 25-27, which need no learning run.

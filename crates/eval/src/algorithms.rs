@@ -4,6 +4,7 @@
 //! Figure 27(b) (a three-layer CMAC's output, appendix 7.1), each with its table, plot and a
 //! sentence on what ours shows.
 
+use crate::columns::{column, max, mean, min};
 use crate::EvalError;
 use biped_control::Scenario;
 use biped_report::{Panel, PlotSpec, Table};
@@ -37,26 +38,6 @@ pub fn algorithm_figures(
     seed: u64,
 ) -> Result<Vec<AlgorithmFigure>, EvalError> {
     Ok(vec![fig11(scenario)?, fig25()?, fig26(seed)?, fig27()?])
-}
-
-/// The values of column `name`.
-fn column(table: &Table, name: &str) -> Vec<f64> {
-    match table.column_index(name) {
-        Some(i) => table.rows.iter().map(|r| r[i]).collect(),
-        None => Vec::new(),
-    }
-}
-
-fn mean(v: &[f64]) -> f64 {
-    v.iter().sum::<f64>() / v.len().max(1) as f64
-}
-
-fn max(v: &[f64]) -> f64 {
-    v.iter().copied().fold(f64::NEG_INFINITY, f64::max)
-}
-
-fn min(v: &[f64]) -> f64 {
-    v.iter().copied().fold(f64::INFINITY, f64::min)
 }
 
 /// Figure 11: the ideal foot positions of the scenario's gait (section 4.1).

@@ -20,6 +20,7 @@
 //! - [`learning`]: the learning curve (Figure 13 in simulation, 14 on hardware) and the
 //!   posture intervention frequency (Figure 24) of section 4.3;
 //! - [`algorithms`]: Figures 11 and 25-27 with what ours shows, which need no learning run;
+//! - [`columns`]: the column means and extremes the figures' words quote;
 //! - [`pretraining`]: Figure 11 (the ideal foot positions of section 4.1) and Figures 19-21 of
 //!   a checkpoint's CPG against the ideal gait.
 //!
@@ -28,6 +29,7 @@
 //! system, and nothing here prints.
 
 pub mod algorithms;
+pub mod columns;
 mod error;
 pub mod frozen;
 pub mod learning;
