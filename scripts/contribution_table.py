@@ -5,22 +5,17 @@ hours to learn (over the runs that learned; the longest in brackets), and, paire
 with the first variant of the table (`paper`), the mean difference (variant - paper) of the
 simulated hours to learn (over seeds where both learned), of the robustness pass fraction
 (every seed) and of the cost of transport (seeds where both learned), each with a 95 %
-percentile bootstrap interval (10 000 resamples of the seeds, seeded, as
-scripts/paired_bench.py draws them, so the same tables print the same table).
+percentile bootstrap interval (10 000 resamples of the seeds, seeded: scripts/paired_bench.py's
+own `bootstrap`, so the same tables print the same table).
 
     python3 scripts/contribution_table.py LABEL=DIR/ablation.json [LABEL=DIR/ablation.json ...]
 """
 
 import json
-import random
 import statistics
 import sys
 
-
-def bootstrap(d):
-    rng = random.Random(1)
-    means = sorted(statistics.mean(rng.choice(d) for _ in d) for _ in range(10000))
-    return statistics.mean(d), means[250], means[9749]
+from paired_bench import bootstrap  # the same seeded resampling, so both print alike
 
 
 def paired(base, runs, field, both_learned):
