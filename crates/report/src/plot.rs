@@ -308,7 +308,15 @@ fn draw_panel_columns(
         // The first run carries the legend entry, even when empty, so that a column with no
         // finite values still shows up in the legend.
         for (j, run) in runs.into_iter().enumerate() {
-            let drawn = chart.draw_series(LineSeries::new(run, colour.stroke_width(2)))?;
+            // Segment by segment: a 2-pixel path is drawn as one polygon with mitred joins,
+            // and where a dense curve turns sharply (a learning curve of hundreds of episodes)
+            // the mitres shoot far past the data, even past the frame. Separate segments have
+            // no joins.
+            let segments = run
+                .windows(2)
+                .map(|w| PathElement::new(vec![w[0], w[1]], colour.stroke_width(2)))
+                .collect::<Vec<_>>();
+            let drawn = chart.draw_series(segments)?;
             if j == 0 {
                 drawn
                     .label(table.columns[c].as_str())
@@ -472,10 +480,10 @@ pub(crate) mod tests {
     }
 
     /// A series that jumps between -1 and +1 at every sample, as Figure 26's rewards do,
-    /// drawn between two lines at -1 and +1: as dots it stays between them; as a thick line
-    /// plotters mitres its sharp turns into spikes far outside them (the bug this avoids).
+    /// drawn between two lines at -1 and +1: as dots, and as a thick line too, it stays between
+    /// them (drawn as one path, plotters mitred its sharp turns into spikes far outside them).
     #[test]
-    fn points_draw_no_spikes_outside_the_values() {
+    fn lines_and_points_draw_no_spikes_outside_the_values() {
         let dir = test_dir("plot_points");
         let rows = (0..2000)
             .map(|i| vec![i as f64, if i % 2 == 0 { 1.0 } else { -1.0 }, 1.0, -1.0])
@@ -505,8 +513,10 @@ pub(crate) mod tests {
         );
         let (r, top, bottom) = band(Panel::new("r"));
         assert!(
-            r[0] + 10 < top || *r.last().unwrap() > bottom + 10,
-            "a thick zigzag line was expected to spike"
+            r.iter().all(|&y| y + 2 >= top && y <= bottom + 2),
+            "a thick zigzag line from row {} to {}, the lines at rows {top} and {bottom}",
+            r[0],
+            r.last().unwrap()
         );
     }
 
